@@ -1,0 +1,1 @@
+//! Cluster structure analysis (SPEC §7).

@@ -1,0 +1,1 @@
+//! Colloidal and contact forces (SPEC §3).

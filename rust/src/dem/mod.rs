@@ -1,0 +1,1 @@
+//! Discrete element method for one encounter (SPEC §4).

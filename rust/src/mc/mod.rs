@@ -1,0 +1,1 @@
+//! Monte Carlo population engine (SPEC §6).

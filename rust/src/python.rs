@@ -1,0 +1,30 @@
+//! Thin PyO3 binding layer: converts arrays, releases the GIL around long calls, maps errors.
+//! No physics lives here.
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyException, PyValueError};
+use pyo3::prelude::*;
+
+use crate::HeteroaggError;
+
+create_exception!(
+    _core,
+    HeteroaggError_,
+    PyException,
+    "Numerical failure inside the engine."
+);
+
+/// Map an engine error to a Python exception (`ValueError` for bad input).
+pub(crate) fn to_py_err(e: HeteroaggError) -> PyErr {
+    match e {
+        HeteroaggError::InvalidInput { .. } => PyValueError::new_err(e.to_string()),
+        HeteroaggError::Numerical { .. } => HeteroaggError_::new_err(e.to_string()),
+    }
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("HeteroaggError", m.py().get_type::<HeteroaggError_>())?;
+    Ok(())
+}
