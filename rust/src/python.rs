@@ -18,13 +18,13 @@ create_exception!(
 pub(crate) fn to_py_err(e: HeteroaggError) -> PyErr {
     match e {
         HeteroaggError::InvalidInput { .. } => PyValueError::new_err(e.to_string()),
-        HeteroaggError::Numerical { .. } => HeteroaggError_::new_err(e.to_string()),
+        HeteroaggError::Numerical { .. } => PyHeteroaggError::new_err(e.to_string()),
     }
 }
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("HeteroaggError", m.py().get_type::<HeteroaggError_>())?;
+    m.add("HeteroaggError", m.py().get_type::<PyHeteroaggError>())?;
     Ok(())
 }
