@@ -1,1 +1,9 @@
-//! Discrete element method for one encounter (SPEC §4).
+//! Discrete element method for one encounter (SPEC §4) and the two-particle aggregation
+//! efficiency maps built on it (SPEC §5).
+//!
+//! * `integrator` — the adaptive linearly implicit / explicit Euler step with its step control,
+//!   generic over the mobility and the pair force.
+
+pub mod integrator;
+
+pub use integrator::{DemOptions, Integrator, Outcome, RunResult};
