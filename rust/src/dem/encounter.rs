@@ -1,0 +1,391 @@
+//! One encounter of two clusters on Stokesian dynamics with the colloidal forces (SPEC §4), and
+//! the two-sphere efficiency-map nodes (SPEC §5).
+//!
+//! Inputs are in internal units: positions in radii a, strain γ̇t. Physical parameters are SI
+//! ([`ColloidParams`], viscosity in Pa s, shear rate in 1/s, surface potentials in V); forces are
+//! converted to solver units by F/(μ a² γ̇) and stiffnesses by (dF/dh)/(μ a γ̇).
+
+use rayon::prelude::*;
+
+use super::integrator::{self, DemOptions, Mobility, Outcome, PairBlock, PairForce, Vec3};
+use crate::colloid::{self, ColloidParams};
+use crate::error::{HeteroaggError, Result};
+use crate::hydro::solver::{HydroOptions, PairStiffness, Resistance};
+
+/// SD mobility (SPEC §2) at γ̇ = 1 (time unit 1/γ̇), faer sequential or parallel as configured.
+pub struct SdMobility {
+    pub opts: HydroOptions,
+}
+
+impl Mobility for SdMobility {
+    type Assembled = Resistance;
+    fn assemble(&self, positions: &[Vec3]) -> std::result::Result<Resistance, String> {
+        Resistance::assemble(positions, &self.opts).map_err(|e| e.to_string())
+    }
+    fn solve(
+        &self,
+        r: &Resistance,
+        forces: &[Vec3],
+        stiffness: &[PairBlock],
+    ) -> std::result::Result<Vec<Vec3>, String> {
+        let k: Vec<PairStiffness> = stiffness
+            .iter()
+            .map(|b| PairStiffness {
+                p: b.p,
+                q: b.q,
+                k: b.k,
+            })
+            .collect();
+        let torques = vec![[0.0; 3]; forces.len()];
+        r.solve(forces, &torques, 1.0, &k)
+            .map(|v| v.u)
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// The colloidal/contact pair force of SPEC §3 (`colloid::pair_force`) in solver units.
+pub struct ColloidForces {
+    params: ColloidParams,
+    psi: Vec<f64>,
+    /// μ a² γ̇ (N): force unit.
+    force_unit: f64,
+    /// Cut gaps (radii) per type pair, row-major.
+    ranges: Vec<f64>,
+}
+
+impl ColloidForces {
+    /// `psi`: surface potential (V) per particle type; `force_cut`: forces are dropped where
+    /// |F| < force_cut · |F(0)| (SPEC §3.4).
+    pub fn new(
+        params: ColloidParams,
+        viscosity: f64,
+        shear_rate: f64,
+        psi: &[f64],
+        force_cut: f64,
+    ) -> Self {
+        let a = params.radius;
+        let nt = psi.len();
+        let mut ranges = vec![0.0; nt * nt];
+        for i in 0..nt {
+            for j in 0..nt {
+                ranges[i * nt + j] = colloid::interaction_range(&params, psi[i], psi[j], force_cut) / a;
+            }
+        }
+        Self {
+            force_unit: viscosity * a * a * shear_rate,
+            params,
+            psi: psi.to_vec(),
+            ranges,
+        }
+    }
+}
+
+impl PairForce for ColloidForces {
+    fn force(&self, h: f64, ti: usize, tj: usize) -> (f64, f64) {
+        let a = self.params.radius;
+        let (f, dfdh) = colloid::pair_force(&self.params, h * a, self.psi[ti], self.psi[tj]);
+        (f / self.force_unit, dfdh * a / self.force_unit)
+    }
+    fn range(&self, ti: usize, tj: usize) -> f64 {
+        self.ranges[ti * self.psi.len() + tj]
+    }
+}
+
+/// The SD-DEM encounter model: physical parameters (SI), surface potential per type, options.
+pub struct SdDem {
+    pub colloid: ColloidParams,
+    /// Pa s.
+    pub viscosity: f64,
+    /// 1/s.
+    pub shear_rate: f64,
+    /// Surface potential (V) of each particle type (type = index).
+    pub psi: Vec<f64>,
+    /// Lubrication cutoff δ (m), SPEC §2.
+    pub lubrication_cutoff: f64,
+    /// Relative force cut of SPEC §3.4.
+    pub force_cut: f64,
+    pub dem: DemOptions,
+    mobility: SdMobility,
+    forces: ColloidForces,
+}
+
+/// Input of one encounter: two clusters in radii (already placed), particle types.
+#[derive(Clone, Debug)]
+pub struct EncounterInput<'a> {
+    pub positions_i: &'a [Vec3],
+    pub positions_j: &'a [Vec3],
+    pub types_i: &'a [usize],
+    pub types_j: &'a [usize],
+}
+
+/// Result of one encounter (SPEC §4); lengths in radii, strains γ̇t.
+#[derive(Clone, Debug)]
+pub struct EncounterOutput {
+    pub outcome: Outcome,
+    pub steps: u64,
+    pub rejected: u64,
+    pub strain: f64,
+    pub contact_strain: Option<f64>,
+    pub min_dt: f64,
+    pub max_dt: f64,
+    pub wall_s: f64,
+    pub positions_i: Vec<Vec3>,
+    pub positions_j: Vec<Vec3>,
+}
+
+fn finite_pos(p: &[Vec3]) -> bool {
+    p.iter().all(|v| v.iter().all(|c| c.is_finite()))
+}
+
+fn com(p: &[Vec3]) -> Vec3 {
+    let n = p.len() as f64;
+    let mut c = [0.0; 3];
+    for v in p {
+        for k in 0..3 {
+            c[k] += v[k] / n;
+        }
+    }
+    c
+}
+
+fn gap(a: Vec3, b: Vec3) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt() - 2.0
+}
+
+/// Outer radius (radii) of a cluster: max |x_p − x_cm| + 1 (SPEC §4).
+pub fn outer_radius(p: &[Vec3]) -> f64 {
+    let c = com(p);
+    p.iter()
+        .map(|v| gap(*v, c) + 3.0)
+        .fold(0.0, f64::max)
+}
+
+/// SPEC §4 set-up (without the random rotations, applied by the caller): cluster i with its
+/// centre of mass at the origin, cluster j at (x, y, −sign(y)(5R_i + R_j)) (sign(0) = +).
+pub fn place_for_encounter(pi: &[Vec3], pj: &[Vec3], x: f64, y: f64) -> (Vec<Vec3>, Vec<Vec3>) {
+    let (ri, rj) = (outer_radius(pi), outer_radius(pj));
+    let z = -(if y < 0.0 { -1.0 } else { 1.0 }) * (5.0 * ri + rj);
+    let (ci, cj) = (com(pi), com(pj));
+    let shift = |p: &[Vec3], c: Vec3, o: Vec3| -> Vec<Vec3> {
+        p.iter()
+            .map(|v| [v[0] - c[0] + o[0], v[1] - c[1] + o[1], v[2] - c[2] + o[2]])
+            .collect()
+    };
+    (shift(pi, ci, [0.0; 3]), shift(pj, cj, [x, y, z]))
+}
+
+impl SdDem {
+    /// Build and validate the model. `psi`: V per type; `lubrication_cutoff`: δ (m).
+    pub fn new(
+        colloid: ColloidParams,
+        viscosity: f64,
+        shear_rate: f64,
+        psi: Vec<f64>,
+        lubrication_cutoff: f64,
+        force_cut: f64,
+        dem: DemOptions,
+    ) -> Result<Self> {
+        let pos = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(HeteroaggError::invalid(name, format!("must be finite and > 0, got {v}")))
+            }
+        };
+        pos("radius", colloid.radius)?;
+        pos("viscosity", viscosity)?;
+        pos("shear_rate", shear_rate)?;
+        pos("lubrication_cutoff", lubrication_cutoff)?;
+        if !(force_cut > 0.0 && force_cut < 1.0) {
+            return Err(HeteroaggError::invalid(
+                "force_cut",
+                format!("must lie in (0, 1), got {force_cut}"),
+            ));
+        }
+        if psi.is_empty() || psi.iter().any(|p| !p.is_finite()) {
+            return Err(HeteroaggError::invalid(
+                "psi",
+                format!("need one finite surface potential per type, got {psi:?}"),
+            ));
+        }
+        dem.validate()
+            .map_err(|(f, m)| HeteroaggError::invalid(f, m))?;
+        #[allow(clippy::needless_update)]
+        let hydro = HydroOptions {
+            lubrication_cutoff: lubrication_cutoff / colloid.radius,
+            parallel: false,
+            ..Default::default()
+        };
+        let forces = ColloidForces::new(colloid.clone(), viscosity, shear_rate, &psi, force_cut);
+        Ok(Self {
+            colloid,
+            viscosity,
+            shear_rate,
+            psi,
+            lubrication_cutoff,
+            force_cut,
+            dem,
+            mobility: SdMobility { opts: hydro },
+            forces,
+        })
+    }
+
+    /// Run one encounter of two already placed clusters. The run ends as *missed* when cluster j
+    /// has reached the mirror image of its start, i.e. its centre of mass relative to that of i
+    /// has travelled from z₀ to −z₀ (SPEC §4: z₀ = −sign(y)(5R_i + R_j); SPEC §5: z₀ = −10).
+    pub fn encounter(&self, inp: &EncounterInput) -> Result<EncounterOutput> {
+        let (pi, pj) = (inp.positions_i, inp.positions_j);
+        let off = {
+            let (ci, cj) = (com(pi), com(pj));
+            [cj[0] - ci[0], cj[1] - ci[1], cj[2] - ci[2]]
+        };
+        let ctx = format!(
+            "encounter (n_i = {}, n_j = {}, offset = ({:.6}, {:.6}, {:.6}) a, psi = {:?} V)",
+            pi.len(),
+            pj.len(),
+            off[0],
+            off[1],
+            off[2],
+            self.psi
+        );
+        let bad = |field: &str, msg: String| HeteroaggError::invalid(field, format!("{msg} in {ctx}"));
+        if pi.is_empty() || pj.is_empty() {
+            return Err(bad("positions", "both clusters need at least one particle".into()));
+        }
+        if !finite_pos(pi) {
+            return Err(bad("positions_i", "non-finite coordinate".into()));
+        }
+        if !finite_pos(pj) {
+            return Err(bad("positions_j", "non-finite coordinate".into()));
+        }
+        if inp.types_i.len() != pi.len() || inp.types_j.len() != pj.len() {
+            return Err(bad("types", "one type per particle required".into()));
+        }
+        let nt = self.psi.len();
+        if inp.types_i.iter().chain(inp.types_j).any(|&t| t >= nt) {
+            return Err(bad("types", format!("types must be < {nt} (one psi per type)")));
+        }
+        let od = &self.dem;
+        for a in pi {
+            for b in pj {
+                let h = gap(*a, *b);
+                if h <= od.contact_gap {
+                    return Err(bad(
+                        "positions",
+                        format!("overlapping start: inter-cluster gap {h:.4e} a <= contact gap"),
+                    ));
+                }
+            }
+        }
+        for (name, p) in [("positions_i", pi), ("positions_j", pj)] {
+            for (k, a) in p.iter().enumerate() {
+                for b in &p[k + 1..] {
+                    let h = gap(*a, *b);
+                    if h < -od.overlap_tolerance {
+                        return Err(bad(
+                            name,
+                            format!("overlap {:.4e} a beyond the tolerance", -h),
+                        ));
+                    }
+                }
+            }
+        }
+        if off[2] == 0.0 {
+            return Err(bad(
+                "positions_j",
+                "cluster j must start up- or downstream (z offset != 0)".into(),
+            ));
+        }
+        let mut x: Vec<Vec3> = pi.to_vec();
+        x.extend_from_slice(pj);
+        let types: Vec<usize> = inp.types_i.iter().chain(inp.types_j).copied().collect();
+        let dir = -off[2].signum();
+        let r = integrator::run(
+            &self.mobility,
+            &self.forces,
+            x,
+            &types,
+            pi.len(),
+            off[2].abs(),
+            dir,
+            od,
+        )
+        .map_err(|m| HeteroaggError::numerical(ctx, m))?;
+        let mut pos = r.positions;
+        let pos_j = pos.split_off(pi.len());
+        Ok(EncounterOutput {
+            outcome: r.outcome,
+            steps: r.steps,
+            rejected: r.rejected,
+            strain: r.strain,
+            contact_strain: r.contact_strain,
+            min_dt: r.min_dt,
+            max_dt: r.max_dt,
+            wall_s: r.wall_s,
+            positions_i: pos,
+            positions_j: pos_j,
+        })
+    }
+
+    /// Two-sphere map nodes (SPEC §5): α (type 0) at the origin, β (type 1) at (x, y, z0) for
+    /// each node, evaluated in parallel on a rayon pool of `threads` threads (results in node
+    /// order, independent of the thread count).
+    pub fn two_sphere_nodes(
+        &self,
+        nodes: &[(f64, f64)],
+        z0: f64,
+        threads: usize,
+    ) -> Result<Vec<EncounterOutput>> {
+        if self.psi.len() < 2 {
+            return Err(HeteroaggError::invalid(
+                "psi",
+                "two types (alpha, beta) required for a two-sphere map",
+            ));
+        }
+        if threads == 0 {
+            return Err(HeteroaggError::invalid("threads", "must be >= 1"));
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| HeteroaggError::numerical("thread pool", e.to_string()))?;
+        pool.install(|| {
+            nodes
+                .par_iter()
+                .map(|&(x, y)| {
+                    let pi = [[0.0, 0.0, 0.0]];
+                    let pj = [[x, y, z0]];
+                    self.encounter(&EncounterInput {
+                        positions_i: &pi,
+                        positions_j: &pj,
+                        types_i: &[0],
+                        types_j: &[1],
+                    })
+                })
+                .collect()
+        })
+    }
+}
+
+/// Cell centres of the SPEC §5 grid: `grid` × `grid` cells covering (0, side)², row-major in y.
+pub fn grid_nodes(grid: usize, side: f64) -> Vec<(f64, f64)> {
+    let d = side / grid as f64;
+    let mut v = Vec::with_capacity(grid * grid);
+    for iy in 0..grid {
+        for ix in 0..grid {
+            v.push(((ix as f64 + 0.5) * d, (iy as f64 + 0.5) * d));
+        }
+    }
+    v
+}
+
+/// Aggregation efficiency of a grid (paper eq 10): η = Σ_aggregated y_k ΔA / ((2a)³/3), radii.
+pub fn grid_efficiency(nodes: &[(f64, f64)], outcomes: &[Outcome], cell_area: f64) -> f64 {
+    let s: f64 = nodes
+        .iter()
+        .zip(outcomes)
+        .filter(|(_, o)| **o == Outcome::Aggregated)
+        .map(|((_, y), _)| y * cell_area)
+        .sum();
+    s / (8.0 / 3.0)
+}
