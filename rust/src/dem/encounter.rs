@@ -216,7 +216,7 @@ impl SdDem {
             parallel: false,
             ..Default::default()
         };
-        let forces = ColloidForces::new(colloid.clone(), viscosity, shear_rate, &psi, force_cut);
+        let forces = ColloidForces::new(colloid, viscosity, shear_rate, &psi, force_cut);
         Ok(Self {
             colloid,
             viscosity,

@@ -35,7 +35,6 @@ fn build_model(
         relative_permittivity: get(params, "relative_permittivity")?,
         youngs_modulus: get(params, "youngs_modulus")?,
         poisson_ratio: get(params, "poisson_ratio")?,
-        ..Default::default()
     };
     let integrator = match integrator {
         "implicit" => Integrator::Implicit,
