@@ -7,8 +7,9 @@
 
 use rayon::prelude::*;
 
-use super::integrator::{self, DemOptions, Mobility, Outcome, PairBlock, PairForce, Vec3};
-use crate::colloid::{self, ColloidParams};
+use super::forces::ColloidForces;
+use super::integrator::{self, DemOptions, Mobility, Outcome, PairBlock, Vec3};
+use crate::colloid::ColloidParams;
 use crate::error::{HeteroaggError, Result};
 use crate::hydro::solver::{HydroOptions, PairStiffness, Resistance};
 
@@ -40,54 +41,6 @@ impl Mobility for SdMobility {
         r.solve(forces, &torques, 1.0, &k)
             .map(|v| v.u)
             .map_err(|e| e.to_string())
-    }
-}
-
-/// The colloidal/contact pair force of SPEC §3 (`colloid::pair_force`) in solver units.
-pub struct ColloidForces {
-    params: ColloidParams,
-    psi: Vec<f64>,
-    /// μ a² γ̇ (N): force unit.
-    force_unit: f64,
-    /// Cut gaps (radii) per type pair, row-major.
-    ranges: Vec<f64>,
-}
-
-impl ColloidForces {
-    /// `psi`: surface potential (V) per particle type; `force_cut`: forces are dropped where
-    /// |F| < force_cut · |F(0)| (SPEC §3.4).
-    pub fn new(
-        params: ColloidParams,
-        viscosity: f64,
-        shear_rate: f64,
-        psi: &[f64],
-        force_cut: f64,
-    ) -> Self {
-        let a = params.radius;
-        let nt = psi.len();
-        let mut ranges = vec![0.0; nt * nt];
-        for i in 0..nt {
-            for j in 0..nt {
-                ranges[i * nt + j] = colloid::interaction_range(&params, psi[i], psi[j], force_cut) / a;
-            }
-        }
-        Self {
-            force_unit: viscosity * a * a * shear_rate,
-            params,
-            psi: psi.to_vec(),
-            ranges,
-        }
-    }
-}
-
-impl PairForce for ColloidForces {
-    fn force(&self, h: f64, ti: usize, tj: usize) -> (f64, f64) {
-        let a = self.params.radius;
-        let (f, dfdh) = colloid::pair_force(&self.params, h * a, self.psi[ti], self.psi[tj]);
-        (f / self.force_unit, dfdh * a / self.force_unit)
-    }
-    fn range(&self, ti: usize, tj: usize) -> f64 {
-        self.ranges[ti * self.psi.len() + tj]
     }
 }
 
