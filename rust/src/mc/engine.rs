@@ -1,0 +1,1051 @@
+//! The rejection-free Monte Carlo event loop (SPEC §6, paper eqs 1–4) and its observables (§7).
+//!
+//! Internal units: length a (primary radius), strain γ̇t as the clock (the frequencies of eq 1
+//! divided by γ̇). Each encounter k draws its random numbers from its own ChaCha8 stream
+//! (seed, stream k), so a realization is a pure function of (seed, configuration): resuming
+//! from a checkpoint, or running realizations on any number of threads, gives identical results.
+
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Instant;
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use super::aggregate::{outer_radius, Aggregate, TYPE_A, TYPE_B};
+use super::codec::{Reader, Writer};
+use super::model::{EncounterInput, EncounterModel, Outcome};
+use super::sampling::{apply, rotation_matrix, sample_offset, uniform_quaternion};
+use crate::error::{HeteroaggError, Result};
+use crate::mc_table;
+
+/// Checkpoint format version written and read by this build.
+pub const CHECKPOINT_VERSION: u32 = 1;
+
+/// Sentinel for "no product aggregate" in the events table.
+pub const NO_ID: u64 = u64::MAX;
+
+/// Configuration of one realization (SI where dimensional).
+#[derive(Clone, Debug, PartialEq)]
+pub struct McConfig {
+    /// Fraction of A (majority) primaries, 0..=1; n_A = round(x_a N0).
+    pub x_a: f64,
+    /// Initial number of primary particles N0 (≥ 2).
+    pub n_particles: u64,
+    /// Solid volume fraction φ, sets ΔV = N0 (4/3)πa³/φ.
+    pub volume_fraction: f64,
+    /// Cross-section factor ζ (eq 1).
+    pub zeta: f64,
+    /// Shear rate γ̇, 1/s (converts strain to time).
+    pub shear_rate: f64,
+    /// Primary radius a, m (converts ΔV to m³).
+    pub radius: f64,
+    /// Seed of the realization.
+    pub seed: u64,
+    /// Stop when the next encounter would happen beyond this strain γ̇t.
+    pub strain_end: f64,
+    /// Stop after this many encounters (aggregated or not).
+    pub max_encounters: Option<u64>,
+    /// Wall-clock limit of one session (seconds); not part of the run identity.
+    pub wall_time_limit: Option<f64>,
+    /// Sample the time series every this many encounters.
+    pub sample_every: u64,
+    /// Snapshot clusters with P ≥ 2 every this many encounters.
+    pub snapshot_every: u64,
+    /// Encounter model name ("ballistic" or "sd-dem").
+    pub model: String,
+    /// Restructuring strain after contact (SPEC §4).
+    pub restructure_strain: f64,
+    /// Strain limit of one encounter (SPEC §4).
+    pub max_encounter_strain: f64,
+    /// Further model parameters, serialised by the caller (part of the run identity).
+    pub model_params: String,
+    /// Free-form metadata of the caller (stored in checkpoints, not part of the run identity).
+    pub meta: String,
+}
+
+impl Default for McConfig {
+    fn default() -> Self {
+        Self {
+            x_a: 0.5,
+            n_particles: 200,
+            volume_fraction: 1e-4,
+            zeta: 1.2,
+            shear_rate: 10.0,
+            radius: 500e-9,
+            seed: 0,
+            strain_end: 2e4,
+            max_encounters: None,
+            wall_time_limit: None,
+            sample_every: 10,
+            snapshot_every: 100,
+            model: "sd-dem".into(),
+            restructure_strain: 10.0,
+            max_encounter_strain: 500.0,
+            model_params: String::new(),
+            meta: String::new(),
+        }
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(HeteroaggError::invalid(
+            field,
+            format!("must be finite and > 0, got {v}"),
+        ))
+    }
+}
+
+impl McConfig {
+    /// Check every field; the error names the field.
+    pub fn validate(&self) -> Result<()> {
+        if !(0.0..=1.0).contains(&self.x_a) {
+            return Err(HeteroaggError::invalid(
+                "x_a",
+                format!("must be in [0, 1], got {}", self.x_a),
+            ));
+        }
+        if self.n_particles < 2 {
+            return Err(HeteroaggError::invalid("n_particles", "must be at least 2"));
+        }
+        positive("volume_fraction", self.volume_fraction)?;
+        if self.volume_fraction >= 1.0 {
+            return Err(HeteroaggError::invalid("volume_fraction", "must be < 1"));
+        }
+        positive("zeta", self.zeta)?;
+        positive("shear_rate", self.shear_rate)?;
+        positive("radius", self.radius)?;
+        positive("strain_end", self.strain_end)?;
+        positive("restructure_strain", self.restructure_strain).or_else(|e| {
+            if self.restructure_strain == 0.0 {
+                Ok(())
+            } else {
+                Err(e)
+            }
+        })?;
+        positive("max_encounter_strain", self.max_encounter_strain)?;
+        if let Some(w) = self.wall_time_limit {
+            positive("wall_time_limit", w)?;
+        }
+        if self.sample_every == 0 {
+            return Err(HeteroaggError::invalid("sample_every", "must be ≥ 1"));
+        }
+        if self.snapshot_every == 0 {
+            return Err(HeteroaggError::invalid("snapshot_every", "must be ≥ 1"));
+        }
+        if self.model.is_empty() {
+            return Err(HeteroaggError::invalid(
+                "encounter_model",
+                "empty model name",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Canonical text of everything that determines the result (floats as exact bit patterns);
+    /// a checkpoint resumes only under the same identity.
+    pub fn identity(&self) -> String {
+        format!(
+            "x_a={:016x};n_particles={};volume_fraction={:016x};zeta={:016x};shear_rate={:016x};\
+             radius={:016x};seed={};strain_end={:016x};max_encounters={:?};sample_every={};\
+             snapshot_every={};model={};restructure_strain={:016x};max_encounter_strain={:016x};\
+             model_params={}",
+            self.x_a.to_bits(),
+            self.n_particles,
+            self.volume_fraction.to_bits(),
+            self.zeta.to_bits(),
+            self.shear_rate.to_bits(),
+            self.radius.to_bits(),
+            self.seed,
+            self.strain_end.to_bits(),
+            self.max_encounters,
+            self.sample_every,
+            self.snapshot_every,
+            self.model,
+            self.restructure_strain.to_bits(),
+            self.max_encounter_strain.to_bits(),
+            self.model_params
+        )
+    }
+
+    /// Human-readable list of the identity fields that differ from `other`.
+    pub fn differences(&self, other: &Self) -> Vec<&'static str> {
+        let mut d = Vec::new();
+        macro_rules! cmp {
+            ($($f:ident),*) => { $( if self.$f != other.$f { d.push(stringify!($f)); } )* };
+        }
+        cmp!(
+            x_a,
+            n_particles,
+            volume_fraction,
+            zeta,
+            shear_rate,
+            radius,
+            seed,
+            strain_end,
+            max_encounters,
+            sample_every,
+            snapshot_every,
+            model,
+            restructure_strain,
+            max_encounter_strain,
+            model_params
+        );
+        d
+    }
+
+    fn write(&self, w: &mut Writer) {
+        w.f64("x_a", self.x_a);
+        w.u64("n_particles", self.n_particles);
+        w.f64("volume_fraction", self.volume_fraction);
+        w.f64("zeta", self.zeta);
+        w.f64("shear_rate", self.shear_rate);
+        w.f64("radius", self.radius);
+        w.u64("seed", self.seed);
+        w.f64("strain_end", self.strain_end);
+        w.u64("max_encounters", self.max_encounters.unwrap_or(u64::MAX));
+        w.f64("wall_time_limit", self.wall_time_limit.unwrap_or(f64::NAN));
+        w.u64("sample_every", self.sample_every);
+        w.u64("snapshot_every", self.snapshot_every);
+        w.str("model", &self.model);
+        w.f64("restructure_strain", self.restructure_strain);
+        w.f64("max_encounter_strain", self.max_encounter_strain);
+        w.str("model_params", &self.model_params);
+        w.str("meta", &self.meta);
+    }
+
+    fn read(r: &mut Reader) -> Result<Self> {
+        let c = Self {
+            x_a: r.f64("x_a")?,
+            n_particles: r.u64("n_particles")?,
+            volume_fraction: r.f64("volume_fraction")?,
+            zeta: r.f64("zeta")?,
+            shear_rate: r.f64("shear_rate")?,
+            radius: r.f64("radius")?,
+            seed: r.u64("seed")?,
+            strain_end: r.f64("strain_end")?,
+            max_encounters: Some(r.u64("max_encounters")?).filter(|&m| m != u64::MAX),
+            wall_time_limit: Some(r.f64("wall_time_limit")?).filter(|w| !w.is_nan()),
+            sample_every: r.u64("sample_every")?,
+            snapshot_every: r.u64("snapshot_every")?,
+            model: r.str("model")?,
+            restructure_strain: r.f64("restructure_strain")?,
+            max_encounter_strain: r.f64("max_encounter_strain")?,
+            model_params: r.str("model_params")?,
+            meta: r.str("meta")?,
+        };
+        Ok(c)
+    }
+}
+
+mc_table!(
+    /// Time series sampled every `sample_every` encounters (SPEC §7); concentrations are
+    /// normalised: monomer_a by n_A0/ΔV0, monomer_b by n_B0/ΔV0, small and large by N0/ΔV0.
+    Timeseries {
+        encounter: u64,
+        /// γ̇t
+        strain: f64,
+        /// t, s
+        time: f64,
+        aggregation_events: u64,
+        n_aggregates: u64,
+        /// ΔV, m³
+        volume: f64,
+        /// number-average ⟨P⟩
+        mean_size: f64,
+        monomer_a: f64,
+        monomer_b: f64,
+        /// 2 ≤ P < 10
+        small: f64,
+        /// P ≥ 10
+        large: f64,
+    }
+);
+
+mc_table!(
+    /// One row per encounter. Offsets in radii; `outcome` 0 aggregated, 1 missed, 2 timeout;
+    /// `id_product` is the id of the merged aggregate (NO_ID if none).
+    Events {
+        encounter: u64,
+        time: f64,
+        strain: f64,
+        id_i: u64,
+        id_j: u64,
+        size_i: u64,
+        size_j: u64,
+        n_a_i: u64,
+        n_b_i: u64,
+        n_a_j: u64,
+        n_b_j: u64,
+        offset_x: f64,
+        offset_y: f64,
+        outcome: u8,
+        id_product: u64,
+        steps: u64,
+        encounter_strain: f64,
+        /// seconds; informative only (not reproducible)
+        wall_time: f64,
+    }
+);
+
+mc_table!(
+    /// Cluster snapshots (P ≥ 2) every `snapshot_every` encounters; radii in units of a.
+    Clusters {
+        snapshot: u64,
+        encounter: u64,
+        id: u64,
+        size: u64,
+        n_a: u64,
+        n_b: u64,
+        r_outer: f64,
+        r_g: f64,
+    }
+);
+
+mc_table!(
+    /// Particle coordinates of the snapshot clusters, relative to each cluster's centre of
+    /// mass, in units of a; `kind` 0 = A, 1 = B.
+    Particles {
+        snapshot: u64,
+        id: u64,
+        index: u64,
+        kind: u8,
+        x: f64,
+        y: f64,
+        z: f64,
+    }
+);
+
+/// All output tables of a realization.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct McTables {
+    pub timeseries: Timeseries,
+    pub events: Events,
+    pub clusters: Clusters,
+    pub particles: Particles,
+}
+
+impl McTables {
+    /// Equality ignoring the (non-reproducible) wall-time column of the events.
+    pub fn same_result(&self, other: &Self) -> bool {
+        let mut a = self.clone();
+        let mut b = other.clone();
+        a.events.wall_time.clear();
+        b.events.wall_time.clear();
+        a == b
+    }
+}
+
+/// Why a realization ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StopReason {
+    /// The next encounter would fall beyond `strain_end`.
+    StrainEnd = 1,
+    /// `max_encounters` encounters done.
+    MaxEncounters = 2,
+}
+
+/// State after [`Engine::advance`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// Chunk done (event budget or chunk wall time used up); call `advance` again.
+    Paused,
+    /// The session wall-clock limit (`wall_time_limit`) was reached; resumable.
+    WallTimeLimit,
+    /// The realization is complete.
+    Done(StopReason),
+}
+
+/// The Monte Carlo engine of one realization.
+pub struct Engine {
+    config: McConfig,
+    model: Arc<dyn EncounterModel>,
+    population: Vec<Aggregate>,
+    /// Collision radii (model-defined), parallel to `population`.
+    radii: Vec<f64>,
+    strain: f64,
+    encounters: u64,
+    aggregation_events: u64,
+    doublings: u64,
+    /// ΔV in units of a³.
+    volume: f64,
+    volume0: f64,
+    n_a0: u64,
+    n_b0: u64,
+    next_id: u64,
+    snapshots: u64,
+    done: Option<StopReason>,
+    tables: McTables,
+    session_start: Instant,
+}
+
+impl Engine {
+    /// Fresh realization: N0 monomers, round(x_a N0) of type A, ΔV = N0 (4/3)πa³/φ (SPEC §6).
+    pub fn new(config: McConfig, model: Arc<dyn EncounterModel>) -> Result<Self> {
+        config.validate()?;
+        check_model(&config, model.as_ref())?;
+        let n0 = config.n_particles;
+        let n_a0 = (config.x_a * n0 as f64).round() as u64;
+        let n_b0 = n0 - n_a0;
+        let population: Vec<Aggregate> = (0..n0)
+            .map(|k| Aggregate::monomer(k, if k < n_a0 { TYPE_A } else { TYPE_B }))
+            .collect();
+        let volume = n0 as f64 * (4.0 / 3.0) * std::f64::consts::PI / config.volume_fraction;
+        let mut e = Self {
+            radii: Vec::new(),
+            population,
+            strain: 0.0,
+            encounters: 0,
+            aggregation_events: 0,
+            doublings: 0,
+            volume,
+            volume0: volume,
+            n_a0,
+            n_b0,
+            next_id: n0,
+            snapshots: 0,
+            done: None,
+            tables: McTables::default(),
+            session_start: Instant::now(),
+            config,
+            model,
+        };
+        e.radii = e
+            .population
+            .iter()
+            .map(|a| e.model.collision_radius(&a.positions))
+            .collect();
+        e.sample();
+        Ok(e)
+    }
+
+    pub fn config(&self) -> &McConfig {
+        &self.config
+    }
+    pub fn population(&self) -> &[Aggregate] {
+        &self.population
+    }
+    pub fn tables(&self) -> &McTables {
+        &self.tables
+    }
+    pub fn into_tables(self) -> McTables {
+        self.tables
+    }
+    /// Current strain γ̇t.
+    pub fn strain(&self) -> f64 {
+        self.strain
+    }
+    /// Encounters done.
+    pub fn encounters(&self) -> u64 {
+        self.encounters
+    }
+    /// Aggregation events done.
+    pub fn aggregation_events(&self) -> u64 {
+        self.aggregation_events
+    }
+    /// Number of volume doublings so far.
+    pub fn doublings(&self) -> u64 {
+        self.doublings
+    }
+    /// ΔV in units of a³.
+    pub fn volume(&self) -> f64 {
+        self.volume
+    }
+    /// Number-average size ⟨P⟩ of the current population.
+    pub fn mean_size(&self) -> f64 {
+        let p: usize = self.population.iter().map(|a| a.size()).sum();
+        p as f64 / self.population.len() as f64
+    }
+    /// `Some(reason)` once the realization is complete.
+    pub fn done(&self) -> Option<StopReason> {
+        self.done
+    }
+
+    /// Restart the session wall clock (used by `wall_time_limit`).
+    pub fn reset_session_clock(&mut self) {
+        self.session_start = Instant::now();
+    }
+
+    /// Run up to `max_events` encounters, or until `max_wall_seconds` of wall time have passed
+    /// in this call, the session wall-clock limit, or the end of the realization.
+    /// On error the state is left as it was before the failing encounter.
+    pub fn advance(&mut self, max_events: u64, max_wall_seconds: Option<f64>) -> Result<Status> {
+        let t0 = Instant::now();
+        let mut n = 0;
+        loop {
+            if let Some(r) = self.done {
+                return Ok(Status::Done(r));
+            }
+            if let Some(m) = self.config.max_encounters {
+                if self.encounters >= m {
+                    self.done = Some(StopReason::MaxEncounters);
+                    continue;
+                }
+            }
+            if let Some(w) = self.config.wall_time_limit {
+                if self.session_start.elapsed().as_secs_f64() >= w {
+                    return Ok(Status::WallTimeLimit);
+                }
+            }
+            if n >= max_events || max_wall_seconds.is_some_and(|w| t0.elapsed().as_secs_f64() >= w)
+            {
+                return Ok(Status::Paused);
+            }
+            self.step()?;
+            n += 1;
+        }
+    }
+
+    /// Run the realization to its end (ignoring chunking).
+    pub fn run_to_end(&mut self) -> Result<Status> {
+        self.advance(u64::MAX, None)
+    }
+
+    /// Total pair frequency divided by γ̇: f_tot/γ̇ = Σ_{i<j} (4/3)ζ³(R_i + R_j)³/ΔV (eqs 1–2),
+    /// and the per-aggregate partial sums w_i = Σ_{j≠i} (R_i + R_j)³, from the power sums
+    /// S_k = Σ R^k: w_i = (N − 8)R_i³ + 3R_i²S_1 + 3R_iS_2 + S_3, O(N).
+    pub(crate) fn partial_sums(&self) -> (Vec<f64>, f64) {
+        let n = self.radii.len() as f64;
+        let (mut s1, mut s2, mut s3) = (0.0, 0.0, 0.0);
+        for &r in &self.radii {
+            s1 += r;
+            s2 += r * r;
+            s3 += r * r * r;
+        }
+        let w: Vec<f64> = self
+            .radii
+            .iter()
+            .map(|&r| ((n - 8.0) * r * r * r + 3.0 * r * r * s1 + 3.0 * r * s2 + s3).max(0.0))
+            .collect();
+        let total: f64 = w.iter().sum();
+        (w, total)
+    }
+
+    /// f_tot/γ̇ (eq 2) of the current population.
+    pub fn total_frequency(&self) -> f64 {
+        let (_, total) = self.partial_sums();
+        (4.0 / 3.0) * self.config.zeta.powi(3) * 0.5 * total / self.volume
+    }
+
+    /// Pick an ordered pair (i, j), i ≠ j, with P({i, j}) = f_ij/f_tot (eq 4): i with
+    /// probability w_i/Σw, then j with probability (R_i + R_j)³/w_i. Two O(N) passes.
+    pub(crate) fn select_pair(&self, w: &[f64], total: f64, u_i: f64, u_j: f64) -> (usize, usize) {
+        let n = w.len();
+        let target = u_i * total;
+        let mut acc = 0.0;
+        let mut i = n - 1;
+        for (k, &wk) in w.iter().enumerate() {
+            acc += wk;
+            if target < acc {
+                i = k;
+                break;
+            }
+        }
+        let ri = self.radii[i];
+        let f = |k: usize| (ri + self.radii[k]).powi(3);
+        let wi: f64 = (0..n).filter(|&k| k != i).map(f).sum();
+        let target = u_j * wi;
+        let mut acc = 0.0;
+        let mut j = if i == n - 1 { n - 2 } else { n - 1 };
+        for k in (0..n).filter(|&k| k != i) {
+            acc += f(k);
+            if target < acc {
+                j = k;
+                break;
+            }
+        }
+        (i, j)
+    }
+
+    /// One encounter: quiescence interval (eq 3), pair (eq 4), offset, rotations, placement,
+    /// the encounter model, merge or keep, volume doubling, observables.
+    fn step(&mut self) -> Result<()> {
+        let n = self.population.len();
+        if n < 2 {
+            return Err(HeteroaggError::numerical(
+                "monte carlo",
+                "fewer than two aggregates",
+            ));
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(self.config.seed);
+        rng.set_stream(self.encounters);
+        let u_t: f64 = rng.random();
+        let u_i: f64 = rng.random();
+        let u_j: f64 = rng.random();
+        let (o1, o2, o3): (f64, f64, f64) = (rng.random(), rng.random(), rng.random());
+        let qi = uniform_quaternion(rng.random(), rng.random(), rng.random());
+        let qj = uniform_quaternion(rng.random(), rng.random(), rng.random());
+
+        let (w, total) = self.partial_sums();
+        let f_tot = (4.0 / 3.0) * self.config.zeta.powi(3) * 0.5 * total / self.volume;
+        if !(f_tot > 0.0 && f_tot.is_finite()) {
+            return Err(HeteroaggError::numerical(
+                "monte carlo",
+                format!("total frequency {f_tot}"),
+            ));
+        }
+        let d_strain = -(1.0 - u_t).ln() / f_tot;
+        let strain = self.strain + d_strain;
+        if strain > self.config.strain_end {
+            self.done = Some(StopReason::StrainEnd);
+            return Ok(());
+        }
+        let (i, j) = self.select_pair(&w, total, u_i, u_j);
+        let rho = self.config.zeta * (self.radii[i] + self.radii[j]);
+        let offset = sample_offset(rho, o1, o2, o3);
+
+        let mi = rotation_matrix(qi);
+        let mj = rotation_matrix(qj);
+        let ai = &self.population[i];
+        let aj = &self.population[j];
+        let pos_i: Vec<[f64; 3]> = ai.positions.iter().map(|p| apply(&mi, p)).collect();
+        let rot_j: Vec<[f64; 3]> = aj.positions.iter().map(|p| apply(&mj, p)).collect();
+        let (ro_i, ro_j) = (outer_radius(&pos_i), outer_radius(&rot_j));
+        let sign_y = if offset[1] >= 0.0 { 1.0 } else { -1.0 };
+        let z0 = -sign_y * (5.0 * ro_i + ro_j);
+        let pos_j: Vec<[f64; 3]> = rot_j
+            .iter()
+            .map(|p| [p[0] + offset[0], p[1] + offset[1], p[2] + z0])
+            .collect();
+        let input = EncounterInput {
+            positions_i: &pos_i,
+            types_i: &ai.types,
+            positions_j: &pos_j,
+            types_j: &aj.types,
+            offset,
+            encounter_index: self.encounters,
+            seed: self.config.seed,
+        };
+        let out = self.model.encounter(&input)?;
+        let (pi, pj) = (pos_i.len(), pos_j.len());
+        if out.positions.len() != pi + pj {
+            return Err(HeteroaggError::numerical(
+                self.model.name().to_string(),
+                format!(
+                    "encounter returned {} positions for {} particles",
+                    out.positions.len(),
+                    pi + pj
+                ),
+            ));
+        }
+        if out.positions.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(HeteroaggError::numerical(
+                self.model.name().to_string(),
+                "non-finite positions",
+            ));
+        }
+
+        // Build the new aggregates before committing anything (errors leave the state intact).
+        let change = match out.outcome {
+            Outcome::Aggregated => {
+                let mut types = ai.types.clone();
+                types.extend_from_slice(&aj.types);
+                (Aggregate::new(self.next_id, out.positions, types)?, None)
+            }
+            Outcome::Missed | Outcome::Timeout => (
+                Aggregate::new(ai.id, out.positions[..pi].to_vec(), ai.types.clone())?,
+                Some(Aggregate::new(
+                    aj.id,
+                    out.positions[pi..].to_vec(),
+                    aj.types.clone(),
+                )?),
+            ),
+        };
+
+        // Commit.
+        let ev = &mut self.tables.events;
+        ev.encounter.push(self.encounters);
+        ev.strain.push(strain);
+        ev.time.push(strain / self.config.shear_rate);
+        ev.id_i.push(ai.id);
+        ev.id_j.push(aj.id);
+        ev.size_i.push(pi as u64);
+        ev.size_j.push(pj as u64);
+        ev.n_a_i.push(ai.n_a() as u64);
+        ev.n_b_i.push(ai.n_b() as u64);
+        ev.n_a_j.push(aj.n_a() as u64);
+        ev.n_b_j.push(aj.n_b() as u64);
+        ev.offset_x.push(offset[0]);
+        ev.offset_y.push(offset[1]);
+        ev.outcome.push(out.outcome.code());
+        ev.steps.push(out.steps);
+        ev.encounter_strain.push(out.strain);
+        ev.wall_time.push(out.wall_seconds);
+        match change {
+            (merged, None) => {
+                ev.id_product.push(merged.id);
+                self.next_id += 1;
+                self.radii[i] = self.model.collision_radius(&merged.positions);
+                self.population[i] = merged;
+                self.population.swap_remove(j);
+                self.radii.swap_remove(j);
+                self.aggregation_events += 1;
+            }
+            (new_i, Some(new_j)) => {
+                ev.id_product.push(NO_ID);
+                self.radii[i] = self.model.collision_radius(&new_i.positions);
+                self.radii[j] = self.model.collision_radius(&new_j.positions);
+                self.population[i] = new_i;
+                self.population[j] = new_j;
+            }
+        }
+        self.strain = strain;
+        self.encounters += 1;
+
+        // Volume doubling below 3/4 N0 (SPEC §6): clone every aggregate, double ΔV.
+        if (self.population.len() as f64) < 0.75 * self.config.n_particles as f64 {
+            let clones: Vec<Aggregate> = self
+                .population
+                .iter()
+                .enumerate()
+                .map(|(k, a)| Aggregate {
+                    id: self.next_id + k as u64,
+                    positions: a.positions.clone(),
+                    types: a.types.clone(),
+                })
+                .collect();
+            self.next_id += clones.len() as u64;
+            self.radii.extend_from_within(..);
+            self.population.extend(clones);
+            self.volume *= 2.0;
+            self.doublings += 1;
+        }
+        if self.encounters % self.config.sample_every == 0 {
+            self.sample();
+        }
+        if self.encounters % self.config.snapshot_every == 0 {
+            self.snapshot();
+        }
+        Ok(())
+    }
+
+    /// Append one row of the time series (SPEC §7).
+    fn sample(&mut self) {
+        let (mut ma, mut mb, mut small, mut large, mut total) = (0u64, 0u64, 0u64, 0u64, 0u64);
+        for a in &self.population {
+            let p = a.size() as u64;
+            total += p;
+            match p {
+                1 if a.types[0] == TYPE_A => ma += 1,
+                1 => mb += 1,
+                2..=9 => small += 1,
+                _ => large += 1,
+            }
+        }
+        let vr = self.volume0 / self.volume; // concentration ratio per count
+        let norm = |count: u64, initial: u64| count as f64 * vr / initial as f64;
+        let ts = &mut self.tables.timeseries;
+        ts.encounter.push(self.encounters);
+        ts.strain.push(self.strain);
+        ts.time.push(self.strain / self.config.shear_rate);
+        ts.aggregation_events.push(self.aggregation_events);
+        ts.n_aggregates.push(self.population.len() as u64);
+        ts.volume.push(self.volume * self.config.radius.powi(3));
+        ts.mean_size
+            .push(total as f64 / self.population.len() as f64);
+        ts.monomer_a.push(norm(ma, self.n_a0));
+        ts.monomer_b.push(norm(mb, self.n_b0));
+        ts.small.push(norm(small, self.config.n_particles));
+        ts.large.push(norm(large, self.config.n_particles));
+    }
+
+    /// Record all clusters with P ≥ 2 (SPEC §7).
+    fn snapshot(&mut self) {
+        let s = self.snapshots;
+        for a in &self.population {
+            if a.size() < 2 {
+                continue;
+            }
+            let c = &mut self.tables.clusters;
+            c.snapshot.push(s);
+            c.encounter.push(self.encounters);
+            c.id.push(a.id);
+            c.size.push(a.size() as u64);
+            c.n_a.push(a.n_a() as u64);
+            c.n_b.push(a.n_b() as u64);
+            c.r_outer.push(a.outer_radius());
+            c.r_g.push(a.radius_of_gyration());
+            let p = &mut self.tables.particles;
+            for (k, (x, &t)) in a.positions.iter().zip(&a.types).enumerate() {
+                p.snapshot.push(s);
+                p.id.push(a.id);
+                p.index.push(k as u64);
+                p.kind.push(t);
+                p.x.push(x[0]);
+                p.y.push(x[1]);
+                p.z.push(x[2]);
+            }
+        }
+        self.snapshots += 1;
+    }
+
+    /// Serialise the whole state (configuration, population, clock, counters, tables).
+    pub fn checkpoint_bytes(&self) -> Vec<u8> {
+        let mut w = Writer::default();
+        w.str("kind", "heteroagg.mc.engine");
+        self.config.write(&mut w);
+        w.str("identity", &self.config.identity());
+        w.f64("strain", self.strain);
+        w.u64("encounters", self.encounters);
+        w.u64("aggregation_events", self.aggregation_events);
+        w.u64("doublings", self.doublings);
+        w.f64("volume", self.volume);
+        w.f64("volume0", self.volume0);
+        w.u64("n_a0", self.n_a0);
+        w.u64("n_b0", self.n_b0);
+        w.u64("next_id", self.next_id);
+        w.u64("snapshots", self.snapshots);
+        w.u64("done", self.done.map_or(0, |r| r as u64));
+        w.u64("n_aggregates", self.population.len() as u64);
+        for a in &self.population {
+            w.u64("id", a.id);
+            let flat: Vec<f64> = a.positions.iter().flatten().copied().collect();
+            w.vf64("positions", &flat);
+            w.vu8("types", &a.types);
+        }
+        self.tables.timeseries.write(&mut w);
+        self.tables.events.write(&mut w);
+        self.tables.clusters.write(&mut w);
+        self.tables.particles.write(&mut w);
+        w.finish(CHECKPOINT_VERSION)
+    }
+
+    /// Write a checkpoint atomically (temporary file in the same directory, fsync, rename).
+    pub fn save_checkpoint(&self, path: &Path) -> Result<()> {
+        write_atomic(path, &self.checkpoint_bytes())
+    }
+
+    /// Restore from checkpoint bytes. With `expected`, the stored configuration must have the
+    /// same identity (else an error lists the differing fields); `model` must match its name.
+    pub fn from_checkpoint_bytes(
+        bytes: &[u8],
+        expected: Option<&McConfig>,
+        model: Arc<dyn EncounterModel>,
+    ) -> Result<Self> {
+        let mut r = Reader::open(bytes, CHECKPOINT_VERSION)?;
+        if r.str("kind")? != "heteroagg.mc.engine" {
+            return Err(HeteroaggError::invalid(
+                "checkpoint",
+                "not a Monte Carlo engine checkpoint",
+            ));
+        }
+        let mut config = McConfig::read(&mut r)?;
+        let identity = r.str("identity")?;
+        if identity != config.identity() {
+            return Err(HeteroaggError::invalid(
+                "checkpoint",
+                "corrupt checkpoint: identity mismatch",
+            ));
+        }
+        if let Some(exp) = expected {
+            if exp.identity() != config.identity() {
+                return Err(HeteroaggError::invalid(
+                    "checkpoint",
+                    format!(
+                        "checkpoint was written for a different configuration (differs in: {})",
+                        config.differences(exp).join(", ")
+                    ),
+                ));
+            }
+            config.wall_time_limit = exp.wall_time_limit;
+            config.meta = exp.meta.clone();
+        }
+        config.validate()?;
+        check_model(&config, model.as_ref())?;
+        let strain = r.f64("strain")?;
+        let encounters = r.u64("encounters")?;
+        let aggregation_events = r.u64("aggregation_events")?;
+        let doublings = r.u64("doublings")?;
+        let volume = r.f64("volume")?;
+        let volume0 = r.f64("volume0")?;
+        let n_a0 = r.u64("n_a0")?;
+        let n_b0 = r.u64("n_b0")?;
+        let next_id = r.u64("next_id")?;
+        let snapshots = r.u64("snapshots")?;
+        let done = match r.u64("done")? {
+            0 => None,
+            1 => Some(StopReason::StrainEnd),
+            2 => Some(StopReason::MaxEncounters),
+            c => {
+                return Err(HeteroaggError::invalid(
+                    "checkpoint",
+                    format!("corrupt checkpoint: stop code {c}"),
+                ))
+            }
+        };
+        let n = r.u64("n_aggregates")?;
+        if n > bytes.len() as u64 {
+            return Err(HeteroaggError::invalid(
+                "checkpoint",
+                "corrupt checkpoint: aggregate count",
+            ));
+        }
+        let mut population = Vec::with_capacity(n as usize);
+        for _ in 0..n {
+            let id = r.u64("id")?;
+            let flat = r.vf64("positions")?;
+            let types = r.vu8("types")?;
+            if flat.len() % 3 != 0 {
+                return Err(HeteroaggError::invalid(
+                    "checkpoint",
+                    "corrupt checkpoint: positions",
+                ));
+            }
+            let positions: Vec<[f64; 3]> =
+                flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+            // Stored coordinates are already centred; keep their bits exactly.
+            let a = Aggregate {
+                id,
+                positions,
+                types,
+            };
+            if a.positions.is_empty() || a.positions.len() != a.types.len() {
+                return Err(HeteroaggError::invalid(
+                    "checkpoint",
+                    "corrupt checkpoint: aggregate",
+                ));
+            }
+            population.push(a);
+        }
+        let tables = McTables {
+            timeseries: super::engine::Timeseries::read(&mut r)?,
+            events: Events::read(&mut r)?,
+            clusters: Clusters::read(&mut r)?,
+            particles: Particles::read(&mut r)?,
+        };
+        r.end()?;
+        let radii = population
+            .iter()
+            .map(|a| model.collision_radius(&a.positions))
+            .collect();
+        Ok(Self {
+            config,
+            model,
+            population,
+            radii,
+            strain,
+            encounters,
+            aggregation_events,
+            doublings,
+            volume,
+            volume0,
+            n_a0,
+            n_b0,
+            next_id,
+            snapshots,
+            done,
+            tables,
+            session_start: Instant::now(),
+        })
+    }
+
+    /// Restore from a checkpoint file (see [`Engine::from_checkpoint_bytes`]).
+    pub fn load_checkpoint(
+        path: &Path,
+        expected: Option<&McConfig>,
+        model: Arc<dyn EncounterModel>,
+    ) -> Result<Self> {
+        let bytes = read_file(path)?;
+        Self::from_checkpoint_bytes(&bytes, expected, model)
+    }
+}
+
+/// Read the configuration stored in a checkpoint file (checksum verified).
+pub fn checkpoint_config(path: &Path) -> Result<McConfig> {
+    let bytes = read_file(path)?;
+    let mut r = Reader::open(&bytes, CHECKPOINT_VERSION)?;
+    if r.str("kind")? != "heteroagg.mc.engine" {
+        return Err(HeteroaggError::invalid(
+            "checkpoint",
+            "not a Monte Carlo engine checkpoint",
+        ));
+    }
+    McConfig::read(&mut r)
+}
+
+fn read_file(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|e| {
+        HeteroaggError::invalid("checkpoint", format!("cannot read {}: {e}", path.display()))
+    })
+}
+
+/// Write `bytes` to `path` atomically: temporary file next to it, fsync, rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    use std::io::Write;
+    let err = |e: std::io::Error| {
+        HeteroaggError::invalid(
+            "checkpoint",
+            format!("cannot write {}: {e}", path.display()),
+        )
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| HeteroaggError::invalid("checkpoint", "path has no file name"))?;
+    let tmp = path.with_file_name(format!(
+        ".{}.tmp{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    {
+        let mut f = std::fs::File::create(&tmp).map_err(err)?;
+        f.write_all(bytes).map_err(err)?;
+        f.sync_all().map_err(err)?;
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        err(e)
+    })
+}
+
+fn check_model(config: &McConfig, model: &dyn EncounterModel) -> Result<()> {
+    if model.name() != config.model {
+        return Err(HeteroaggError::invalid(
+            "encounter_model",
+            format!(
+                "configuration names {:?} but the model is {:?}",
+                config.model,
+                model.name()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Run one realization per seed, in parallel on a rayon pool of `threads` threads (all cores if
+/// None); each realization is sequential, so the results do not depend on the thread count.
+pub fn run_realizations(
+    config: &McConfig,
+    seeds: &[u64],
+    threads: Option<usize>,
+    model: Arc<dyn EncounterModel>,
+) -> Result<Vec<McTables>> {
+    config.validate()?;
+    if threads == Some(0) {
+        return Err(HeteroaggError::invalid("threads", "must be ≥ 1"));
+    }
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        builder = builder.num_threads(t);
+    }
+    let pool = builder
+        .build()
+        .map_err(|e| HeteroaggError::numerical("thread pool", e.to_string()))?;
+    pool.install(|| {
+        seeds
+            .par_iter()
+            .map(|&seed| {
+                let cfg = McConfig {
+                    seed,
+                    ..config.clone()
+                };
+                let mut e = Engine::new(cfg, model.clone())?;
+                e.run_to_end()?;
+                Ok(e.into_tables())
+            })
+            .collect()
+    })
+}

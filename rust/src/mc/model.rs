@@ -1,0 +1,274 @@
+//! Encounter models: the plug-in point of the Monte Carlo loop (SPEC §4, §6).
+//!
+//! The engine samples the pair, the offset and the orientations, places the two aggregates and
+//! hands them to an [`EncounterModel`]; the model decides the outcome and returns the final
+//! particle coordinates. `Ballistic` (every encounter aggregates, R = a P^{1/3}) validates the
+//! engine against the Smoluchowski equation; the Stokesian-dynamics DEM implements the same trait.
+
+use std::sync::Arc;
+
+use super::aggregate::{self, dist2};
+use crate::error::{HeteroaggError, Result};
+
+/// Outcome of one encounter (SPEC §4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// A particle of i touched a particle of j; the output holds the merged structure.
+    Aggregated = 0,
+    /// No contact; j went downstream to the mirror position.
+    Missed = 1,
+    /// Strain limit reached without contact (counted as missed, reported separately).
+    Timeout = 2,
+}
+
+impl Outcome {
+    /// Integer code used in the tables (0 aggregated, 1 missed, 2 timeout).
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+    /// Inverse of [`Outcome::code`].
+    pub fn from_code(c: u8) -> Result<Self> {
+        match c {
+            0 => Ok(Self::Aggregated),
+            1 => Ok(Self::Missed),
+            2 => Ok(Self::Timeout),
+            _ => Err(HeteroaggError::invalid(
+                "outcome",
+                format!("unknown outcome code {c}"),
+            )),
+        }
+    }
+}
+
+/// The two aggregates of one encounter, already rotated and placed (SPEC §4 set-up): lengths in
+/// radii, i with its centre of mass at the origin, j centred at (x, y, −sign(y)(5R_i + R_j)).
+#[derive(Clone, Debug)]
+pub struct EncounterInput<'a> {
+    pub positions_i: &'a [[f64; 3]],
+    pub types_i: &'a [u8],
+    pub positions_j: &'a [[f64; 3]],
+    pub types_j: &'a [u8],
+    /// Offset (x, y) of j in the cross section, radii.
+    pub offset: [f64; 2],
+    /// Index of this encounter in the realization (0-based); with `seed`, names a random stream.
+    pub encounter_index: u64,
+    /// Seed of the realization.
+    pub seed: u64,
+}
+
+/// Result of one encounter.
+#[derive(Clone, Debug)]
+pub struct EncounterOutput {
+    pub outcome: Outcome,
+    /// Final centres of all particles, i's first then j's, in the frame of the input (radii).
+    /// Aggregated: the merged structure. Missed/Timeout: each aggregate's new shape.
+    pub positions: Vec<[f64; 3]>,
+    /// Integration steps taken (0 for the ballistic model).
+    pub steps: u64,
+    /// Strain γ̇Δt simulated in the encounter.
+    pub strain: f64,
+    /// Wall time of the encounter, seconds (informative only; not part of the state).
+    pub wall_seconds: f64,
+}
+
+/// An encounter model. Must be thread-safe: one instance serves parallel realizations.
+pub trait EncounterModel: Send + Sync {
+    /// Model name as used in configurations ("ballistic", "sd-dem").
+    fn name(&self) -> &str;
+
+    /// Radius entering the encounter frequency (eq 1) and the cross section, in radii.
+    /// Default: the outer radius max_p |x_p − x_cm| + a.
+    fn collision_radius(&self, positions: &[[f64; 3]]) -> f64 {
+        aggregate::outer_radius(positions)
+    }
+
+    /// Run one encounter.
+    fn encounter(&self, input: &EncounterInput) -> Result<EncounterOutput>;
+}
+
+/// Validation model (SPEC §6): every encounter aggregates and an aggregate of P primaries has
+/// the collision radius R = a P^{1/3}.
+///
+/// The merged coordinates stay a physical contact structure: j is translated along the line from
+/// its particle nearest to i's centre towards i's particle nearest to that one, up to the first
+/// contact of any pair (first root of |x_q + s d − x_p| = 2a), so no particles overlap.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Ballistic;
+
+impl EncounterModel for Ballistic {
+    fn name(&self) -> &str {
+        "ballistic"
+    }
+
+    fn collision_radius(&self, positions: &[[f64; 3]]) -> f64 {
+        (positions.len() as f64).cbrt()
+    }
+
+    fn encounter(&self, input: &EncounterInput) -> Result<EncounterOutput> {
+        let t0 = std::time::Instant::now();
+        let pi = input.positions_i;
+        let pj = input.positions_j;
+        if pi.is_empty() || pj.is_empty() {
+            return Err(HeteroaggError::invalid(
+                "positions",
+                "empty aggregate in encounter",
+            ));
+        }
+        let ci = aggregate::centroid(pi);
+        let q_star = argmin(pj, &ci);
+        let p_star = argmin(pi, &pj[q_star]);
+        let w = sub(&pi[p_star], &pj[q_star]);
+        let len = dist2(&pi[p_star], &pj[q_star]).sqrt();
+        if len.is_nan() || len <= 0.0 {
+            return Err(HeteroaggError::numerical(
+                "ballistic",
+                "coincident particles",
+            ));
+        }
+        let d = [w[0] / len, w[1] / len, w[2] / len];
+        // First contact along d: smallest root s ≥ 0 of |w_pq + s d|² = 4, w_pq = x_q − x_p.
+        let mut s_min = (len - 2.0).max(0.0);
+        for p in pi {
+            for q in pj {
+                let wpq = sub(q, p);
+                let b = dot(&wpq, &d);
+                if b >= 0.0 {
+                    continue; // receding along d
+                }
+                let c = dot(&wpq, &wpq) - 4.0;
+                let disc = b * b - c;
+                if disc < 0.0 {
+                    continue;
+                }
+                let s = -b - disc.sqrt();
+                if s < s_min {
+                    s_min = s.max(0.0);
+                }
+            }
+        }
+        let mut positions = Vec::with_capacity(pi.len() + pj.len());
+        positions.extend_from_slice(pi);
+        positions.extend(pj.iter().map(|q| {
+            [
+                q[0] + s_min * d[0],
+                q[1] + s_min * d[1],
+                q[2] + s_min * d[2],
+            ]
+        }));
+        Ok(EncounterOutput {
+            outcome: Outcome::Aggregated,
+            positions,
+            steps: 0,
+            strain: 0.0,
+            wall_seconds: t0.elapsed().as_secs_f64(),
+        })
+    }
+}
+
+/// Model parameters passed from the configuration to [`make_model`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelOptions {
+    /// Strain γ̇Δt of restructuring after first contact (SPEC §4, default 10).
+    pub restructure_strain: f64,
+    /// Strain limit of one encounter (SPEC §4, default 500).
+    pub max_encounter_strain: f64,
+}
+
+impl Default for ModelOptions {
+    fn default() -> Self {
+        Self {
+            restructure_strain: 10.0,
+            max_encounter_strain: 500.0,
+        }
+    }
+}
+
+/// Build an encounter model by name ("ballistic" or "sd-dem").
+pub fn make_model(name: &str, _opts: &ModelOptions) -> Result<Arc<dyn EncounterModel>> {
+    match name {
+        "ballistic" => Ok(Arc::new(Ballistic)),
+        "sd-dem" => Err(HeteroaggError::invalid(
+            "encounter_model",
+            "sd-dem encounter model not available in this build",
+        )),
+        other => Err(HeteroaggError::invalid(
+            "encounter_model",
+            format!("unknown encounter model {other:?} (expected \"sd-dem\" or \"ballistic\")"),
+        )),
+    }
+}
+
+fn argmin(points: &[[f64; 3]], target: &[f64; 3]) -> usize {
+    let mut best = 0;
+    let mut best_d = f64::INFINITY;
+    for (k, p) in points.iter().enumerate() {
+        let d = dist2(p, target);
+        if d < best_d {
+            best_d = d;
+            best = k;
+        }
+    }
+    best
+}
+
+#[inline]
+fn sub(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+#[inline]
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ballistic_merge_touches_without_overlap() {
+        let pi = vec![[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.8, 0.3]];
+        let pj = vec![[0.5, 0.2, -12.0], [0.5, 2.2, -12.0]];
+        let input = EncounterInput {
+            positions_i: &pi,
+            types_i: &[0, 0, 1],
+            positions_j: &pj,
+            types_j: &[1, 0],
+            offset: [0.5, 1.2],
+            encounter_index: 0,
+            seed: 0,
+        };
+        let out = Ballistic.encounter(&input).unwrap();
+        assert_eq!(out.outcome, Outcome::Aggregated);
+        assert_eq!(out.positions.len(), 5);
+        let mut min_d = f64::INFINITY;
+        for p in &out.positions[..3] {
+            for q in &out.positions[3..] {
+                min_d = min_d.min(dist2(p, q).sqrt());
+            }
+        }
+        assert!(
+            (min_d - 2.0).abs() < 1e-12,
+            "closest inter-aggregate distance {min_d}"
+        );
+        // j moved rigidly
+        let d0 = dist2(&pj[0], &pj[1]);
+        assert!((dist2(&out.positions[3], &out.positions[4]) - d0).abs() < 1e-12);
+        assert!((Ballistic.collision_radius(&pi) - 3f64.cbrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn model_selection() {
+        assert_eq!(
+            make_model("ballistic", &ModelOptions::default())
+                .unwrap()
+                .name(),
+            "ballistic"
+        );
+        let e = make_model("sd-dem", &ModelOptions::default())
+            .err()
+            .unwrap();
+        assert!(e.to_string().contains("not available in this build"));
+        assert!(make_model("foo", &ModelOptions::default()).is_err());
+    }
+}
