@@ -10,9 +10,9 @@
 //!
 //!   (R_FU + K) V = F(xₙ) − K u∞,rel + R_FE E∞,   K = −Δt J  (pair blocks),
 //!
-//! with the positive semi-definite part of the pair Jacobian only (stiffening terms; the
-//! softening parts of J are left explicit, which keeps R_FU + K SPD — a W-method with an
-//! approximate Jacobian stays first order). The explicit option is forward Euler (the paper's).
+//! with the stiffening normal part of the pair Jacobian only, K = Δt max(−F'(h), 0) e eᵀ (the
+//! softening and rotation parts of J are left explicit, which keeps R_FU + K SPD — a W-method
+//! with an approximate Jacobian stays first order). The explicit option is forward Euler (the paper's).
 //! Step control: (a) no pair closes more than `closure_fraction` of (max(h, 0) + closure_guard)
 //! in a step (no tunnelling through the barrier or into overlap); (b) Δt ≤ `max_step`;
 //! (c) local error by step doubling (one step of Δt against two of Δt/2, hydrodynamics
@@ -187,6 +187,9 @@ pub struct RunResult {
     pub steps: u64,
     /// Rejected step attempts.
     pub rejected: u64,
+    /// Rejections by cause: closure rule, error estimate, other (solver, NaN, overlap).
+    pub rejected_closure: u64,
+    pub rejected_error: u64,
     /// Strain γ̇t at the end.
     pub strain: f64,
     /// Strain of the first contact between the two clusters.
@@ -234,17 +237,18 @@ fn forces_and_stiffness<F: PairForce>(
                 f[q][c] -= fh * e[c];
             }
             if let Some(dt) = dt {
-                // ∂F_p/∂x_p = F'(h) e eᵀ + (F/r)(I − e eᵀ); keep the stiffening parts only.
+                // ∂F_p/∂x_p = F'(h) e eᵀ + (F/r)(I − e eᵀ). Only the stiffening part of the
+                // normal term is kept: the rotation term (F/r)(I − e eᵀ) is not stiff (a central
+                // force has no tangential component, and the normal block absorbs a residual
+                // bond force each step), and a bond's residual force must not damp its rotation.
                 let kn = (-dt * dfdh).max(0.0);
-                let kt = (-dt * fh / r).max(0.0);
-                if kn == 0.0 && kt == 0.0 {
+                if kn == 0.0 {
                     continue;
                 }
                 let mut k = [[0.0; 3]; 3];
                 for (a, row) in k.iter_mut().enumerate() {
                     for (b, kab) in row.iter_mut().enumerate() {
-                        let id = if a == b { 1.0 } else { 0.0 };
-                        *kab = kn * e[a] * e[b] + kt * (id - e[a] * e[b]);
+                        *kab = kn * e[a] * e[b];
                     }
                 }
                 // Advection of the pair by u∞ during the step: force −K (u∞_p − u∞_q) on p.
@@ -347,6 +351,7 @@ pub fn run<M: Mobility, F: PairForce>(
     let mut steps = 0u64;
     let mut attempts = 0u64;
     let mut rejected = 0u64;
+    let (mut rej_c, mut rej_e) = (0u64, 0u64);
     let mut contact_strain: Option<f64> = None;
     let (mut min_dt, mut max_dt) = (f64::INFINITY, 0.0f64);
     let mut asm = Some(mob.assemble(&x)?);
@@ -397,38 +402,42 @@ pub fn run<M: Mobility, F: PairForce>(
             None => mob.assemble(&x)?,
         };
         // Attempt: two half steps and one full step.
-        let trial = (|| -> Result<(Vec<Vec3>, f64, Option<f64>), String> {
+        let trial = (|| -> Result<(Vec<Vec3>, f64, Option<f64>, f64), String> {
             let half1 = euler_step(mob, &a0, model, &x, types, 0.5 * h, opts.integrator)?;
             let c1 = closure_ratio(&x, &half1, opts.closure_fraction, opts.closure_guard);
             if c1 > 1.0 {
-                return Ok((half1, f64::INFINITY, Some(c1)));
+                return Ok((half1, f64::INFINITY, Some(c1), c1));
             }
             let full = euler_step(mob, &a0, model, &x, types, h, opts.integrator)?;
             let a_mid = mob.assemble(&half1)?;
             let half2 = euler_step(mob, &a_mid, model, &half1, types, 0.5 * h, opts.integrator)?;
             let c2 = closure_ratio(&half1, &half2, opts.closure_fraction, opts.closure_guard);
             if c2 > 1.0 {
-                return Ok((half2, f64::INFINITY, Some(c2)));
+                return Ok((half2, f64::INFINITY, Some(c2), c2));
             }
+            if std::env::var("DEM_DEBUG").is_ok() { eprintln!("t {t:.5} h {h:.3e} c1 {c1:.3} c2 {c2:.3}"); }
             let mut err: f64 = 0.0;
             for (a, b) in full.iter().zip(half2.iter()) {
                 for c in 0..3 {
                     err = err.max((a[c] - b[c]).abs());
                 }
             }
-            Ok((half2, err, None))
+            if std::env::var("DEM_DEBUG").is_ok() { let dd = sub(x[1], x[0]); let rr = norm(dd); eprintln!("   err {err:.3e} dz {:.3e} {:.3e} {:.3e} n {:.3} {:.3} {:.3} gap0 {:.4e} gf {:.4e} gh {:.4e} e0 {:.3e}", full[1][0]-half2[1][0], full[1][1]-half2[1][1], full[1][2]-half2[1][2], dd[0]/rr, dd[1]/rr, dd[2]/rr, rr-2.0, norm(sub(full[1],full[0]))-2.0, norm(sub(half2[1],half2[0]))-2.0, full[0][0]-half2[0][0]); }
+            Ok((half2, err, None, c1.max(c2)))
         })();
         let factor = match trial {
             Err(e) => {
                 last_err = e;
                 0.25
             }
-            Ok((xn, err, closure)) => {
+            Ok((xn, err, closure, cmax)) => {
                 if let Some(c) = closure {
                     last_err = format!("closure rule violated by a factor {c:.3}");
+                    rej_c += 1;
                     (0.5 / c).clamp(0.05, 0.5)
                 } else if err > opts.tol {
                     last_err = format!("error estimate {err:.3e} > tol {}", opts.tol);
+                    rej_e += 1;
                     (0.9 * (opts.tol / err).sqrt()).clamp(0.1, 0.5)
                 } else {
                     let (_, all) = min_gaps(&xn, n_i);
@@ -445,11 +454,16 @@ pub fn run<M: Mobility, F: PairForce>(
                         steps += 1;
                         min_dt = min_dt.min(h);
                         max_dt = max_dt.max(h);
-                        let grow = if err > 0.0 {
+                        let mut grow = if err > 0.0 {
                             (0.9 * (opts.tol / err).sqrt()).clamp(0.2, 2.0)
                         } else {
                             2.0
                         };
+                        // Closure of a half step scales ~linearly with the step: do not grow
+                        // into a certain closure rejection.
+                        if cmax > 0.0 {
+                            grow = grow.min((0.8 / cmax).max(0.2));
+                        }
                         // A step shortened to hit t_end does not shrink the next one.
                         dt = dt.max(h) * grow;
                         continue;
@@ -471,6 +485,8 @@ pub fn run<M: Mobility, F: PairForce>(
         outcome,
         steps,
         rejected,
+        rejected_closure: rej_c,
+        rejected_error: rej_e,
         strain: t,
         contact_strain,
         min_dt: if steps > 0 { min_dt } else { 0.0 },
