@@ -2,6 +2,26 @@
 //!
 //! Scaling as in the reference tables: A by 6πμa, B and G by 4πμa², C and H by 8πμa³,
 //! M by (20/3)πμa³. `s = r/a`.
+//!
+//! Every scalar is evaluated from the uniformly valid form (reference §3), with ξ = s − 2 and
+//! x = 2/s:
+//!
+//!   F(s) = σ [ g1 B1(x) + g2 B2(x) + g3 B3(x) + Σ_{m ≡ parity, m ≤ 400} d_m x^m ],
+//!
+//! where B1..B3 sum the near-contact singularities (1/ξ, ln(1/ξ), ξ ln(1/ξ)) in closed form and the
+//! d_m (committed table [`coeffs`], generated from the recurrences in [`series`]) decay like m⁻³.
+//! Accuracy (reference §4): ≤ 5e-9 for s ≥ 2.05, ≤ 3e-6 at s = 2.01, ≤ 2e-5 absolute down to
+//! ξ = 1e-4. The sum is truncated where the rest of the table contributes < 1e-12 (absolute, in
+//! each sign-stripped scalar), so the result is smooth in s to that level.
+
+pub mod coeffs;
+pub mod series;
+
+use std::sync::OnceLock;
+
+use crate::error::{HeteroaggError, Result};
+use coeffs::{D_EVEN, D_ODD};
+use series::SCALARS;
 
 /// The 22 dimensionless resistance scalars of a pair of equal spheres at s = r/a.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -78,3 +98,131 @@ impl PairScalars {
         Self::from_array(std::array::from_fn(|i| a[i] - b[i]))
     }
 }
+
+/// Absolute bound on the dropped tail of the regular sums (per sign-stripped scalar).
+pub const TAIL_TOLERANCE: f64 = 1e-12;
+
+/// Truncation steps: the sums use the first `TRUNC_STEP·j` rows of `D_EVEN`/`D_ODD`.
+const TRUNC_STEP: usize = 4;
+
+/// `y_max[j]`: the largest y = x² for which the rows beyond `TRUNC_STEP·(j+1)` contribute less
+/// than `TAIL_TOLERANCE` to every scalar (bound Σ_{m>M} max_f |d_m| x^m).
+fn truncation_table() -> &'static [f64] {
+    static TABLE: OnceLock<Vec<f64>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let dmax = |row: &[f64; 11]| row.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let de: Vec<f64> = D_EVEN.iter().map(dmax).collect();
+        let dodd: Vec<f64> = D_ODD.iter().map(dmax).collect();
+        let rows = D_EVEN.len().max(D_ODD.len());
+        let tail = |n: usize, y: f64| -> f64 {
+            let x = y.sqrt();
+            let mut t = 0.0;
+            for (i, d) in de.iter().enumerate().skip(n) {
+                t += d * y.powi(i as i32);
+            }
+            for (i, d) in dodd.iter().enumerate().skip(n) {
+                t += d * x * y.powi(i as i32);
+            }
+            t
+        };
+        let mut out = Vec::new();
+        let mut n = TRUNC_STEP;
+        while n < rows {
+            // Bisection for the y at which the tail bound reaches the tolerance (tail ↑ in y).
+            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            for _ in 0..100 {
+                let mid = 0.5 * (lo + hi);
+                if tail(n, mid) < TAIL_TOLERANCE {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            out.push(lo);
+            n += TRUNC_STEP;
+        }
+        out
+    })
+}
+
+/// Number of table rows used at y = x² (all rows near contact).
+#[inline]
+fn rows_needed(y: f64) -> usize {
+    let t = truncation_table();
+    match t.iter().position(|&ymax| y <= ymax) {
+        Some(j) => TRUNC_STEP * (j + 1),
+        None => D_EVEN.len().max(D_ODD.len()),
+    }
+}
+
+/// Evaluate the uniform form with the first `rows` rows of the tables (`rows` ≥ all: full sum).
+pub(crate) fn pair_scalars_rows(s: f64, rows: usize) -> PairScalars {
+    let xi = s - 2.0;
+    let x = 2.0 / s;
+    let y = x * x;
+    // 1 − x² = ξ(4+ξ)/(2+ξ)², and ln(1 − x²) from ξ directly (no cancellation near contact).
+    let one_m_y = xi * (4.0 + xi) / ((2.0 + xi) * (2.0 + xi));
+    let ln_1my = if y < 0.5 {
+        (-y).ln_1p()
+    } else {
+        (xi * (4.0 + xi)).ln() - 2.0 * (2.0 + xi).ln()
+    };
+    // ln((1+x)/(1−x)) = ln((4+ξ)/ξ).
+    let ln_odd = (4.0 / xi).ln_1p();
+    let even_b = [1.0 / one_m_y, -ln_1my, -one_m_y * ln_1my];
+    let odd_b = [x / one_m_y, ln_odd, one_m_y * ln_odd];
+
+    // Horner in y from the highest row down, 11 lanes at once.
+    let ne = rows.min(D_EVEN.len());
+    let no = rows.min(D_ODD.len());
+    let mut se = [0.0f64; 11];
+    for row in D_EVEN[..ne].iter().rev() {
+        for f in 0..11 {
+            se[f] = se[f].mul_add(y, row[f]);
+        }
+    }
+    let mut so = [0.0f64; 11];
+    for row in D_ODD[..no].iter().rev() {
+        for f in 0..11 {
+            so[f] = so[f].mul_add(y, row[f]);
+        }
+    }
+    let mut out = [0.0f64; 22];
+    for (o, def) in out.iter_mut().zip(SCALARS.iter()) {
+        let (b, reg) = if def.odd {
+            (&odd_b, x * so[def.family])
+        } else {
+            (&even_b, se[def.family])
+        };
+        *o = def.sigma * (def.g[0] * b[0] + def.g[1] * b[1] + def.g[2] * b[2] + reg);
+    }
+    PairScalars::from_array(out)
+}
+
+/// The 22 exact resistance scalars of two equal spheres at s = r/a > 2 (SPEC §2; reference
+/// `two_sphere_series.md` §3), scaled as in the module docs.
+///
+/// `s ≤ 2` is not allowed (the caller clamps to s_eff = 2 + max(s − 2, δ/a)); this is only
+/// checked by a `debug_assert`. See [`try_pair_scalars`] for a checked version.
+pub fn pair_scalars(s: f64) -> PairScalars {
+    debug_assert!(
+        s > 2.0 && s.is_finite(),
+        "pair_scalars: need finite s > 2, got {s}"
+    );
+    let x = 2.0 / s;
+    pair_scalars_rows(s, rows_needed(x * x))
+}
+
+/// [`pair_scalars`] with input checking: `InvalidInput` (field `s`) unless s is finite and > 2.
+pub fn try_pair_scalars(s: f64) -> Result<PairScalars> {
+    if !s.is_finite() || s <= 2.0 {
+        return Err(HeteroaggError::invalid(
+            "s",
+            format!("centre distance s = r/a must be finite and > 2, got {s}"),
+        ));
+    }
+    Ok(pair_scalars(s))
+}
+
+#[cfg(test)]
+mod tests;
