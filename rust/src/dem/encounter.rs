@@ -342,3 +342,49 @@ pub fn grid_efficiency(nodes: &[(f64, f64)], outcomes: &[Outcome], cell_area: f6
         .sum();
     s / (8.0 / 3.0)
 }
+
+/// The SD-DEM as the Monte Carlo encounter model (SPEC §4, §6): the engine has placed and
+/// rotated both aggregates; outcome and final coordinates come from [`SdDem::encounter`].
+impl crate::mc::EncounterModel for SdDem {
+    fn name(&self) -> &str {
+        "sd-dem"
+    }
+
+    fn encounter(&self, input: &crate::mc::EncounterInput) -> Result<crate::mc::EncounterOutput> {
+        let ti: Vec<usize> = input.types_i.iter().map(|&t| t as usize).collect();
+        let tj: Vec<usize> = input.types_j.iter().map(|&t| t as usize).collect();
+        let out = SdDem::encounter(
+            self,
+            &EncounterInput {
+                positions_i: input.positions_i,
+                positions_j: input.positions_j,
+                types_i: &ti,
+                types_j: &tj,
+            },
+        )
+        .map_err(|e| match e {
+            HeteroaggError::Numerical { context, message } => HeteroaggError::numerical(
+                format!(
+                    "{context} [MC encounter {} of seed {}, offset ({:.6}, {:.6})]",
+                    input.encounter_index, input.seed, input.offset[0], input.offset[1]
+                ),
+                message,
+            ),
+            other => other,
+        })?;
+        let outcome = match out.outcome {
+            Outcome::Aggregated => crate::mc::Outcome::Aggregated,
+            Outcome::Missed => crate::mc::Outcome::Missed,
+            Outcome::Timeout => crate::mc::Outcome::Timeout,
+        };
+        let mut positions = out.positions_i;
+        positions.extend(out.positions_j);
+        Ok(crate::mc::EncounterOutput {
+            outcome,
+            positions,
+            steps: out.steps,
+            strain: out.strain,
+            wall_seconds: out.wall_s,
+        })
+    }
+}
