@@ -8,3 +8,4 @@
 //! Units inside this module: lengths in radii a, viscosity μ = 1.
 
 pub mod two_sphere;
+pub mod far_field;
