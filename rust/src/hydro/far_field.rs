@@ -6,6 +6,8 @@
 //! so M∞ is symmetric. Pair blocks are evaluated at max(r, 2a) (`MIN_SEPARATION`), which keeps M∞
 //! SPD for touching or slightly overlapping spheres; the same clamp is used for R2B,∞.
 
+#![allow(clippy::needless_range_loop)] // index-heavy small dense kernels
+
 use std::f64::consts::PI;
 
 use super::two_sphere::PairScalars;
@@ -204,7 +206,13 @@ pub fn grand_mobility(positions: &[[f64; 3]]) -> Vec<Vec<f64>> {
     let n = positions.len();
     let dim = 11 * n;
     let mut m = vec![vec![0.0; dim]; dim];
-    let idx = |alpha: usize, k: usize| if k < 6 { 6 * alpha + k } else { 6 * n + 5 * alpha + k - 6 };
+    let idx = |alpha: usize, k: usize| {
+        if k < 6 {
+            6 * alpha + k
+        } else {
+            6 * n + 5 * alpha + k - 6
+        }
+    };
     for alpha in 0..n {
         for k in 0..3 {
             m[idx(alpha, k)][idx(alpha, k)] = SELF_A;
@@ -319,7 +327,11 @@ pub fn read_pair_scalars(r: &[[f64; 22]; 22]) -> PairScalars {
         v5_to_sym(&v)
     };
     let third = 1.0 / 3.0;
-    let t0 = sym_to_v5(&[[2.0 * third, 0.0, 0.0], [0.0, -third, 0.0], [0.0, 0.0, -third]]);
+    let t0 = sym_to_v5(&[
+        [2.0 * third, 0.0, 0.0],
+        [0.0, -third, 0.0],
+        [0.0, 0.0, -third],
+    ]);
     let t0: [f64; 5] = std::array::from_fn(|b| t0[b] / (2.0f64 / 3.0).sqrt());
     let t1 = sym_to_v5(&[[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]);
     let t1: [f64; 5] = std::array::from_fn(|b| t1[b] / SQRT2);
@@ -388,7 +400,8 @@ mod tests {
             }
         }
         // Every other component of the golden blocks is zero.
-        let nz = |i: usize, b: usize| (i == 0 && b == 2) || (i == 1 && b == 3) || (i == 2 && b == 4);
+        let nz =
+            |i: usize, b: usize| (i == 0 && b == 2) || (i == 1 && b == 3) || (i == 2 && b == 4);
         for i in 0..3 {
             for b in 0..5 {
                 if !nz(i, b) {
@@ -404,12 +417,28 @@ mod tests {
         let rho: f64 = 2.7;
         let p = pair_mobility([0.0, 0.0, rho]);
         let t = 1e-14;
-        assert!(close(p.a[0][0], (rho * rho / 8.0 + 1.0 / 12.0) / (PI * rho.powi(3)), t));
-        assert!(close(p.a[2][2], (rho * rho / 4.0 - 1.0 / 6.0) / (PI * rho.powi(3)), t));
+        assert!(close(
+            p.a[0][0],
+            (rho * rho / 8.0 + 1.0 / 12.0) / (PI * rho.powi(3)),
+            t
+        ));
+        assert!(close(
+            p.a[2][2],
+            (rho * rho / 4.0 - 1.0 / 6.0) / (PI * rho.powi(3)),
+            t
+        ));
         // g̃ on S = e e − δ/3 (5-vector: v5 = √(3/2)·(2/3))
-        let s = sym_to_v5(&[[-1.0 / 3.0, 0.0, 0.0], [0.0, -1.0 / 3.0, 0.0], [0.0, 0.0, 2.0 / 3.0]]);
+        let s = sym_to_v5(&[
+            [-1.0 / 3.0, 0.0, 0.0],
+            [0.0, -1.0 / 3.0, 0.0],
+            [0.0, 0.0, 2.0 / 3.0],
+        ]);
         let uz: f64 = (0..5).map(|b| p.gt[2][b] * s[b]).sum();
-        assert!(close(uz, (5.0 * rho * rho - 8.0) / (20.0 * PI * rho.powi(4)), t));
+        assert!(close(
+            uz,
+            (5.0 * rho * rho - 8.0) / (20.0 * PI * rho.powi(4)),
+            t
+        ));
         // m, E_xy for S = e_x e_y + e_y e_x
         let s = sym_to_v5(&[[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]);
         let ev: [f64; 5] = std::array::from_fn(|b| (0..5).map(|c| p.m[b][c] * s[c]).sum());
@@ -418,10 +447,18 @@ mod tests {
         // h via the E rows of the 11-block: E_xz for T = e_y equals −3/(16πρ³)
         let blk = p.block11();
         let ev: [f64; 5] = std::array::from_fn(|b| blk[6 + b][4]);
-        assert!(close(v5_to_sym(&ev)[0][2], -3.0 / (16.0 * PI * rho.powi(3)), t));
+        assert!(close(
+            v5_to_sym(&ev)[0][2],
+            -3.0 / (16.0 * PI * rho.powi(3)),
+            t
+        ));
         // g: E_zz for F = e_z equals (8 − 5ρ²)/(20πρ⁴)
         let ev: [f64; 5] = std::array::from_fn(|b| blk[6 + b][2]);
-        assert!(close(v5_to_sym(&ev)[2][2], (8.0 - 5.0 * rho * rho) / (20.0 * PI * rho.powi(4)), t));
+        assert!(close(
+            v5_to_sym(&ev)[2][2],
+            (8.0 - 5.0 * rho * rho) / (20.0 * PI * rho.powi(4)),
+            t
+        ));
     }
 
     #[test]
@@ -436,7 +473,9 @@ mod tests {
     }
 
     fn lcg(state: &mut u64) -> f64 {
-        *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((*state >> 11) as f64) / ((1u64 << 53) as f64)
     }
 
@@ -492,19 +531,55 @@ mod tests {
             (
                 3.0,
                 [
-                    1.3467, -0.650029, 1.09033, -0.296162, -0.0559593, 0.184329, 1.00137,
-                    -0.0370879, 1.01592, 0.0218884, 0.290711, -0.500847, 0.0141357, -0.028669,
-                    -0.000304633, 0.0475123, 1.06908, 0.171742, 1.00942, -0.0599878, 1.00007,
+                    1.3467,
+                    -0.650029,
+                    1.09033,
+                    -0.296162,
+                    -0.0559593,
+                    0.184329,
+                    1.00137,
+                    -0.0370879,
+                    1.01592,
+                    0.0218884,
+                    0.290711,
+                    -0.500847,
+                    0.0141357,
+                    -0.028669,
+                    -0.000304633,
+                    0.0475123,
+                    1.06908,
+                    0.171742,
+                    1.00942,
+                    -0.0599878,
+                    1.00007,
                     -0.00823101,
                 ],
             ),
             (
                 4.0,
                 [
-                    1.16714, -0.425434, 1.04303, -0.204373, -0.0203222, 0.0980956, 1.00024,
-                    -0.0156288, 1.00405, 0.00847015, 0.106559, -0.253269, 0.00324872,
-                    -0.00844411, -0.000193779, 0.0196694, 1.01914, 0.0736711, 1.00195,
-                    -0.0312998, 1.0, -0.00195313,
+                    1.16714,
+                    -0.425434,
+                    1.04303,
+                    -0.204373,
+                    -0.0203222,
+                    0.0980956,
+                    1.00024,
+                    -0.0156288,
+                    1.00405,
+                    0.00847015,
+                    0.106559,
+                    -0.253269,
+                    0.00324872,
+                    -0.00844411,
+                    -0.000193779,
+                    0.0196694,
+                    1.01914,
+                    0.0736711,
+                    1.00195,
+                    -0.0312998,
+                    1.0,
+                    -0.00195313,
                 ],
             ),
         ];
@@ -527,7 +602,10 @@ mod tests {
     #[test]
     fn far_pair_scalars_clamped_and_isolated_limit() {
         // Below 2a the pair blocks are clamped: scalars at s = 1.9 equal those at s = 2.
-        let (a, b) = (pair_scalars_far(1.9).to_array(), pair_scalars_far(2.0).to_array());
+        let (a, b) = (
+            pair_scalars_far(1.9).to_array(),
+            pair_scalars_far(2.0).to_array(),
+        );
         for k in 0..22 {
             assert!(close(a[k], b[k], 1e-12));
         }

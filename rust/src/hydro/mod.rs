@@ -7,5 +7,7 @@
 //!
 //! Units inside this module: lengths in radii a, viscosity μ = 1.
 
-pub mod two_sphere;
 pub mod far_field;
+pub mod lubrication;
+pub mod solver;
+pub mod two_sphere;

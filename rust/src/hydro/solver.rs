@@ -1,0 +1,1393 @@
+//! FTS Stokesian dynamics: assembly of the grand resistance and the mobility solve
+//! (SPEC §2; `reference/fts_assembly.md` §4).
+//!
+//! R = (M∞)⁻¹ + Σ_pairs (R2B,exact − R2B,∞). Only the blocks the solve needs are formed:
+//!
+//! * M∞ is assembled (lower triangle) in the order [S₁…S_N | F₁,T₁…F_N,T_N] and Cholesky-factored,
+//!   M∞ = L Lᵀ with L = [[L₁₁, 0], [L₂₁, L₂₂]]. Then L₁₁L₁₁ᵀ = M_ss, L₂₁ = M_us L₁₁⁻ᵀ and
+//!   L₂₂L₂₂ᵀ = Sc = M_uu − M_us M_ss⁻¹ M_su (the Schur complement).
+//! * (M∞⁻¹)_FU = Sc⁻¹ = L₂₂⁻ᵀL₂₂⁻¹ (formed explicitly, 6N×6N) and
+//!   (M∞⁻¹)_FE = −Sc⁻¹ M_us M_ss⁻¹ = −Sc⁻¹ L₂₁ L₁₁⁻¹, applied only to the imposed strain.
+//! * R_FU = Sc⁻¹ + L_FU (lubrication pair blocks) is stored; R_FE ε is applied at solve time
+//!   (two triangular solves and one product, O(N²)).
+//! * `solve`: (R_FU + K) V = (F, T) + R_FE ε by Cholesky (LU if R_FU + K is not SPD).
+//! * Stresslets (§4.3): with w = Sc⁻¹(V + M_us M_ss⁻¹ ε) = (F,T) + L_FE ε − (L_FU + K) V,
+//!   S^H = R_SE ε − R_SU V = L₁₁⁻ᵀ(L₁₁⁻¹ ε + L₂₁ᵀ w) + L_SE ε − L_SU V.
+//!
+//! Internal units: a = 1, μ = 1 (API_CONTRACTS.md). Shear u∞ = γ̇ y e_z, ω∞ = (γ̇/2) e_x,
+//! v(E∞) = (0, 0, 0, γ̇/√2, 0) per sphere (§4.4).
+
+#![allow(clippy::needless_range_loop)] // index-heavy small dense kernels
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt;
+use faer::linalg::lu::partial_pivoting as plu;
+use faer::linalg::triangular_solve as trsv;
+use faer::{Accum, Mat, MatMut, MatRef, Par};
+
+use super::far_field::{cross3, pair_mobility, sym_to_v5, v5_to_sym, SELF_A, SELF_C, SELF_M};
+use super::lubrication::{correction_scalars, pair_resistance};
+use super::two_sphere::PairScalars;
+use crate::error::{HeteroaggError, Result};
+
+/// Options of the hydrodynamic solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HydroOptions {
+    /// Lubrication cutoff δ/a: pair scalars are evaluated at gap max(h, δ) (SPEC §2).
+    pub lubrication_cutoff: f64,
+    /// Use faer's rayon parallelism (all threads) inside the dense algebra; sequential if false.
+    pub parallel: bool,
+}
+
+impl Default for HydroOptions {
+    fn default() -> Self {
+        Self {
+            lubrication_cutoff: 2e-4,
+            parallel: true,
+        }
+    }
+}
+
+/// 3×3 translational stiffness block of a pair (p, q): adds k to R_FU[p,p] and R_FU[q,q] and −k to
+/// R_FU[p,q] and R_FU[q,p] (translational rows/cols only).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairStiffness {
+    pub p: usize,
+    pub q: usize,
+    pub k: [[f64; 3]; 3],
+}
+
+/// Absolute translational and angular velocities of every sphere.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Velocities {
+    pub u: Vec<[f64; 3]>,
+    pub omega: Vec<[f64; 3]>,
+}
+
+/// A pair that carries a lubrication correction: spheres p < q, unit vector d from p to q and
+/// the tapered difference scalars.
+#[derive(Debug, Clone, Copy)]
+struct LubPair {
+    p: usize,
+    q: usize,
+    d: [f64; 3],
+    sc: PairScalars,
+}
+
+/// Grand resistance of one configuration (only the parts the solve needs).
+pub struct Resistance {
+    n: usize,
+    par: Par,
+    positions: Vec<[f64; 3]>,
+    /// Cholesky factor of the permuted M∞ (11N, lower triangle valid).
+    chol: Mat<f64>,
+    /// R_FU = Sc⁻¹ + L_FU (6N×6N, full symmetric).
+    rfu: Mat<f64>,
+    lub: Vec<LubPair>,
+}
+
+fn par_of(opts: &HydroOptions) -> Par {
+    if opts.parallel {
+        Par::rayon(0)
+    } else {
+        Par::Seq
+    }
+}
+
+fn check_vectors(name: &str, v: &[[f64; 3]], n: usize) -> Result<()> {
+    if v.len() != n {
+        return Err(HeteroaggError::invalid(
+            name,
+            format!("expected {n} vectors, got {}", v.len()),
+        ));
+    }
+    if v.iter().flatten().any(|x| !x.is_finite()) {
+        return Err(HeteroaggError::invalid(name, "contains NaN or infinity"));
+    }
+    Ok(())
+}
+
+/// Assemble the lower triangle of the permuted M∞ into `m` (11N×11N, zeroed).
+fn assemble_mobility(positions: &[[f64; 3]], mut m: MatMut<'_, f64>) {
+    let n = positions.len();
+    let so = 5 * n; // offset of the U/Ω block
+    for a in 0..n {
+        for b in 0..5 {
+            m[(5 * a + b, 5 * a + b)] = SELF_M;
+        }
+        for k in 0..3 {
+            m[(so + 6 * a + k, so + 6 * a + k)] = SELF_A;
+            m[(so + 6 * a + 3 + k, so + 6 * a + 3 + k)] = SELF_C;
+        }
+    }
+    // Column sphere β, row sphere α > β; r = x_α − x_β. Column-major: loop columns outermost.
+    for beta in 0..n {
+        for alpha in beta + 1..n {
+            let r = std::array::from_fn(|k| positions[alpha][k] - positions[beta][k]);
+            let pm = pair_mobility(r);
+            // E_α ← S_β (m, symmetric)
+            for c in 0..5 {
+                for b in 0..5 {
+                    m[(5 * alpha + b, 5 * beta + c)] = pm.m[b][c];
+                }
+            }
+            // U,Ω_α ← S_β (G̃, H̃ with r = x_α − x_β) and U,Ω_β ← S_α (−G̃, +H̃: odd/even, §1.4)
+            for c in 0..5 {
+                for i in 0..3 {
+                    m[(so + 6 * alpha + i, 5 * beta + c)] = pm.gt[i][c];
+                    m[(so + 6 * alpha + 3 + i, 5 * beta + c)] = pm.ht[i][c];
+                    m[(so + 6 * beta + i, 5 * alpha + c)] = -pm.gt[i][c];
+                    m[(so + 6 * beta + 3 + i, 5 * alpha + c)] = pm.ht[i][c];
+                }
+            }
+            // U,Ω_α ← F,T_β
+            for j in 0..3 {
+                for i in 0..3 {
+                    m[(so + 6 * alpha + i, so + 6 * beta + j)] = pm.a[i][j];
+                    m[(so + 6 * alpha + i, so + 6 * beta + 3 + j)] = pm.bt[i][j];
+                    m[(so + 6 * alpha + 3 + i, so + 6 * beta + j)] = pm.bt[i][j];
+                    m[(so + 6 * alpha + 3 + i, so + 6 * beta + 3 + j)] = pm.c[i][j];
+                }
+            }
+        }
+    }
+}
+
+/// Global index in the 6N (F,T) / 5N (S) vectors of pair-ordering index `k` of pair (p, q).
+#[inline]
+fn pair_to_global(p: usize, q: usize, k: usize) -> (bool, usize) {
+    // returns (is_force_slot, index)
+    if k < 12 {
+        let sph = if k < 6 { p } else { q };
+        (true, 6 * sph + k % 6)
+    } else {
+        let sph = if k < 17 { p } else { q };
+        (false, 5 * sph + (k - 12) % 5)
+    }
+}
+
+fn mirror_lower(mut a: MatMut<'_, f64>) {
+    let n = a.nrows();
+    for j in 0..n {
+        for i in 0..j {
+            a[(i, j)] = a[(j, i)];
+        }
+    }
+}
+
+impl Resistance {
+    /// Assemble R at `positions` (radii). Errors on NaN/inf or coincident spheres
+    /// (s < 1: overlap by more than a radius).
+    pub fn assemble(positions: &[[f64; 3]], opts: &HydroOptions) -> Result<Self> {
+        let n = positions.len();
+        if n == 0 {
+            return Err(HeteroaggError::invalid("positions", "no spheres"));
+        }
+        check_vectors("positions", positions, n)?;
+        if !(opts.lubrication_cutoff.is_finite() && opts.lubrication_cutoff > 0.0) {
+            return Err(HeteroaggError::invalid(
+                "lubrication_cutoff",
+                "must be finite and > 0",
+            ));
+        }
+        let par = par_of(opts);
+        // Lubrication pairs.
+        let mut lub = Vec::new();
+        for p in 0..n {
+            for q in p + 1..n {
+                let dx: [f64; 3] = std::array::from_fn(|k| positions[q][k] - positions[p][k]);
+                let s = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
+                if s < 1.0 {
+                    return Err(HeteroaggError::invalid(
+                        "positions",
+                        format!("spheres {p} and {q} overlap by more than a radius (r = {s} a)"),
+                    ));
+                }
+                if let Some(sc) = correction_scalars(s, opts.lubrication_cutoff) {
+                    lub.push(LubPair {
+                        p,
+                        q,
+                        d: [dx[0] / s, dx[1] / s, dx[2] / s],
+                        sc,
+                    });
+                }
+            }
+        }
+        let (n5, n6) = (5 * n, 6 * n);
+        let mut chol = Mat::<f64>::zeros(11 * n, 11 * n);
+        assemble_mobility(positions, chol.as_mut());
+        let mut mem = MemBuffer::new(
+            llt::factor::cholesky_in_place_scratch::<f64>(11 * n, par, Default::default())
+                .or(llt::inverse::inverse_scratch::<f64>(n6, par)),
+        );
+        let stack = MemStack::new(&mut mem);
+        llt::factor::cholesky_in_place(
+            chol.as_mut(),
+            Default::default(),
+            par,
+            stack,
+            Default::default(),
+        )
+        .map_err(|e| {
+            HeteroaggError::numerical("far-field mobility", format!("Cholesky failed: {e}"))
+        })?;
+        let mut rfu = Mat::<f64>::zeros(n6, n6);
+        let l22 = chol.as_ref().submatrix(n5, n5, n6, n6);
+        llt::inverse::inverse(rfu.as_mut(), l22, par, stack);
+        mirror_lower(rfu.as_mut());
+
+        // Lubrication: R_FU += L_FU.
+        for lp in &lub {
+            let r = pair_resistance(&lp.sc, lp.d);
+            for i in 0..12 {
+                let (_, gi) = pair_to_global(lp.p, lp.q, i);
+                for j in 0..12 {
+                    let (_, gj) = pair_to_global(lp.p, lp.q, j);
+                    rfu[(gi, gj)] += r[i][j];
+                }
+            }
+        }
+        Ok(Self {
+            n,
+            par,
+            positions: positions.to_vec(),
+            chol,
+            rfu,
+            lub,
+        })
+    }
+
+    /// Number of spheres.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// Always false (a Resistance has at least one sphere).
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// R_FU (6N×6N, layout [F₁,T₁,…] × [U₁,Ω₁,…]).
+    pub fn r_fu(&self) -> MatRef<'_, f64> {
+        self.rfu.as_ref()
+    }
+
+    /// Number of pairs carrying a lubrication correction.
+    pub fn n_lubricated_pairs(&self) -> usize {
+        self.lub.len()
+    }
+
+    fn check_stiffness(&self, stiffness: &[PairStiffness]) -> Result<()> {
+        for st in stiffness {
+            if st.p >= self.n || st.q >= self.n || st.p == st.q {
+                return Err(HeteroaggError::invalid(
+                    "stiffness",
+                    format!("invalid pair ({}, {}) for {} spheres", st.p, st.q, self.n),
+                ));
+            }
+            if st.k.iter().flatten().any(|x| !x.is_finite()) {
+                return Err(HeteroaggError::invalid(
+                    "stiffness",
+                    "contains NaN or infinity",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// R_FE ε = −Sc⁻¹ L₂₁ L₁₁⁻¹ ε + L_FE ε for a uniform strain 5-vector ε (6N).
+    fn rfe_times(&self, eps5: &[f64; 5]) -> Vec<f64> {
+        let n = self.n;
+        let (n5, n6) = (5 * n, 6 * n);
+        let par = self.par;
+        let mut out = vec![0.0; n6];
+        if eps5.iter().all(|&e| e == 0.0) {
+            return out;
+        }
+        let l11 = self.chol.as_ref().submatrix(0, 0, n5, n5);
+        let l21 = self.chol.as_ref().submatrix(n5, 0, n6, n5);
+        let l22 = self.chol.as_ref().submatrix(n5, n5, n6, n6);
+        let mut t = Mat::<f64>::from_fn(n5, 1, |i, _| eps5[i % 5]);
+        trsv::solve_lower_triangular_in_place(l11, t.as_mut(), par);
+        let mut y = Mat::<f64>::zeros(n6, 1);
+        faer::linalg::matmul::matmul(y.as_mut(), Accum::Replace, l21, t.as_ref(), 1.0, par);
+        trsv::solve_lower_triangular_in_place(l22, y.as_mut(), par);
+        trsv::solve_upper_triangular_in_place(l22.transpose(), y.as_mut(), par);
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = -y[(i, 0)];
+        }
+        for lp in &self.lub {
+            let r = pair_resistance(&lp.sc, lp.d);
+            for i in 0..12 {
+                let (_, gi) = pair_to_global(lp.p, lp.q, i);
+                out[gi] += (12..22).map(|j| r[i][j] * eps5[(j - 12) % 5]).sum::<f64>();
+            }
+        }
+        out
+    }
+
+    fn add_stiffness(a: &mut Mat<f64>, stiffness: &[PairStiffness]) {
+        for st in stiffness {
+            for i in 0..3 {
+                for j in 0..3 {
+                    let k = st.k[i][j];
+                    a[(6 * st.p + i, 6 * st.p + j)] += k;
+                    a[(6 * st.q + i, 6 * st.q + j)] += k;
+                    a[(6 * st.p + i, 6 * st.q + j)] -= k;
+                    a[(6 * st.q + i, 6 * st.p + j)] -= k;
+                }
+            }
+        }
+    }
+
+    /// Solve (R_FU + K) V = (F, T) + R_FE ε for V = (U − u∞(x), Ω − ω∞) (6N).
+    fn solve_v(
+        &self,
+        forces: &[[f64; 3]],
+        torques: &[[f64; 3]],
+        eps5: &[f64; 5],
+        stiffness: &[PairStiffness],
+    ) -> Result<Vec<f64>> {
+        let n = self.n;
+        check_vectors("forces", forces, n)?;
+        check_vectors("torques", torques, n)?;
+        self.check_stiffness(stiffness)?;
+        let n6 = 6 * n;
+        let mut a = self.rfu.clone();
+        Self::add_stiffness(&mut a, stiffness);
+        let symmetric = stiffness
+            .iter()
+            .all(|st| (0..3).all(|i| (0..3).all(|j| st.k[i][j] == st.k[j][i])));
+        let rfe = self.rfe_times(eps5);
+        let mut rhs = Mat::<f64>::zeros(n6, 1);
+        for al in 0..n {
+            for k in 0..3 {
+                rhs[(6 * al + k, 0)] = forces[al][k] + rfe[6 * al + k];
+                rhs[(6 * al + 3 + k, 0)] = torques[al][k] + rfe[6 * al + 3 + k];
+            }
+        }
+        let par = self.par;
+        let mut ok = false;
+        if symmetric {
+            let mut mem = MemBuffer::new(
+                llt::factor::cholesky_in_place_scratch::<f64>(n6, par, Default::default())
+                    .or(llt::solve::solve_in_place_scratch::<f64>(n6, 1, par)),
+            );
+            let stack = MemStack::new(&mut mem);
+            if llt::factor::cholesky_in_place(
+                a.as_mut(),
+                Default::default(),
+                par,
+                stack,
+                Default::default(),
+            )
+            .is_ok()
+            {
+                llt::solve::solve_in_place(a.as_ref(), rhs.as_mut(), par, stack);
+                ok = true;
+            } else {
+                a.copy_from(&self.rfu);
+                Self::add_stiffness(&mut a, stiffness);
+            }
+        }
+        if !ok {
+            // Not SPD (e.g. a negative stiffness): partial-pivoting LU.
+            let mut perm = vec![0usize; n6];
+            let mut perm_inv = vec![0usize; n6];
+            let mut mem = MemBuffer::new(
+                plu::factor::lu_in_place_scratch::<usize, f64>(n6, n6, par, Default::default())
+                    .or(plu::solve::solve_in_place_scratch::<usize, f64>(n6, 1, par)),
+            );
+            let stack = MemStack::new(&mut mem);
+            let (_, p) = plu::factor::lu_in_place(
+                a.as_mut(),
+                &mut perm,
+                &mut perm_inv,
+                par,
+                stack,
+                Default::default(),
+            );
+            plu::solve::solve_in_place_with_conj(
+                a.as_ref(),
+                a.as_ref(),
+                p,
+                faer::Conj::No,
+                rhs.as_mut(),
+                par,
+                stack,
+            );
+        }
+        let v: Vec<f64> = (0..n6).map(|i| rhs[(i, 0)]).collect();
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(HeteroaggError::numerical(
+                "hydrodynamic solve",
+                "non-finite velocities (singular resistance + stiffness)",
+            ));
+        }
+        Ok(v)
+    }
+
+    fn to_velocities(&self, v: &[f64], flow: &LinearFlow) -> Velocities {
+        let n = self.n;
+        let mut u = Vec::with_capacity(n);
+        let mut omega = Vec::with_capacity(n);
+        for al in 0..n {
+            let ui = flow.velocity(&self.positions[al]);
+            u.push(std::array::from_fn(|k| v[6 * al + k] + ui[k]));
+            omega.push(std::array::from_fn(|k| v[6 * al + 3 + k] + flow.omega[k]));
+        }
+        Velocities { u, omega }
+    }
+
+    /// Solve (R_FU + K) V = (F, T) + R_FE ε∞ for V = (U − u∞(x), Ω − ω∞), simple shear
+    /// u∞ = γ̇ y e_z (SPEC §1), K from `stiffness` (may be empty). Returns absolute U and Ω.
+    pub fn solve(
+        &self,
+        forces: &[[f64; 3]],
+        torques: &[[f64; 3]],
+        shear_rate: f64,
+        stiffness: &[PairStiffness],
+    ) -> Result<Velocities> {
+        let flow = LinearFlow::simple_shear(shear_rate)?;
+        self.solve_linear_flow(forces, torques, &flow, stiffness)
+    }
+
+    /// As `solve`, for a general linear background flow u∞ = ω∞ × x + E∞·x.
+    pub fn solve_linear_flow(
+        &self,
+        forces: &[[f64; 3]],
+        torques: &[[f64; 3]],
+        flow: &LinearFlow,
+        stiffness: &[PairStiffness],
+    ) -> Result<Velocities> {
+        let v = self.solve_v(forces, torques, &flow.strain5()?, stiffness)?;
+        Ok(self.to_velocities(&v, flow))
+    }
+
+    /// As `solve`, plus the Batchelor stresslets S^H (3×3 symmetric traceless, units μa³γ̇) of
+    /// every sphere, S^H = R_SE ε∞ − R_SU V (`fts_assembly.md` §4.3); isolated sphere:
+    /// S^H = (20/3)π E∞.
+    pub fn solve_with_stresslets(
+        &self,
+        forces: &[[f64; 3]],
+        torques: &[[f64; 3]],
+        shear_rate: f64,
+        stiffness: &[PairStiffness],
+    ) -> Result<(Velocities, Vec<[[f64; 3]; 3]>)> {
+        let flow = LinearFlow::simple_shear(shear_rate)?;
+        self.solve_linear_flow_with_stresslets(forces, torques, &flow, stiffness)
+    }
+
+    /// `solve_linear_flow` plus stresslets.
+    pub fn solve_linear_flow_with_stresslets(
+        &self,
+        forces: &[[f64; 3]],
+        torques: &[[f64; 3]],
+        flow: &LinearFlow,
+        stiffness: &[PairStiffness],
+    ) -> Result<(Velocities, Vec<[[f64; 3]; 3]>)> {
+        let eps5 = flow.strain5()?;
+        let v = self.solve_v(forces, torques, &eps5, stiffness)?;
+        let n = self.n;
+        let (n5, n6) = (5 * n, 6 * n);
+        // w = (F,T) + L_FE ε − (L_FU + K) V ; s_lub = L_SE ε − L_SU V
+        let mut w = Mat::<f64>::zeros(n6, 1);
+        for al in 0..n {
+            for k in 0..3 {
+                w[(6 * al + k, 0)] = forces[al][k];
+                w[(6 * al + 3 + k, 0)] = torques[al][k];
+            }
+        }
+        let mut s_lub = vec![0.0; n5];
+        for lp in &self.lub {
+            let r = pair_resistance(&lp.sc, lp.d);
+            let mut x = [0.0; 22];
+            for (k, xk) in x.iter_mut().enumerate() {
+                let (is_f, g) = pair_to_global(lp.p, lp.q, k);
+                *xk = if is_f { -v[g] } else { eps5[(k - 12) % 5] };
+            }
+            for (i, row) in r.iter().enumerate() {
+                let acc: f64 = row.iter().zip(x.iter()).map(|(a, b)| a * b).sum();
+                let (is_f, g) = pair_to_global(lp.p, lp.q, i);
+                if is_f {
+                    w[(g, 0)] += acc;
+                } else {
+                    s_lub[g] += acc;
+                }
+            }
+        }
+        for st in stiffness {
+            for i in 0..3 {
+                for j in 0..3 {
+                    let dv = v[6 * st.p + j] - v[6 * st.q + j];
+                    w[(6 * st.p + i, 0)] -= st.k[i][j] * dv;
+                    w[(6 * st.q + i, 0)] += st.k[i][j] * dv;
+                }
+            }
+        }
+        let l11 = self.chol.as_ref().submatrix(0, 0, n5, n5);
+        let l21 = self.chol.as_ref().submatrix(n5, 0, n6, n5);
+        let mut u = Mat::<f64>::from_fn(n5, 1, |i, _| eps5[i % 5]);
+        trsv::solve_lower_triangular_in_place(l11, u.as_mut(), self.par);
+        faer::linalg::matmul::matmul(
+            u.as_mut(),
+            Accum::Add,
+            l21.transpose(),
+            w.as_ref(),
+            1.0,
+            self.par,
+        );
+        trsv::solve_upper_triangular_in_place(l11.transpose(), u.as_mut(), self.par);
+        let stress = (0..n)
+            .map(|al| {
+                let s5: [f64; 5] = std::array::from_fn(|b| u[(5 * al + b, 0)] + s_lub[5 * al + b]);
+                v5_to_sym(&s5)
+            })
+            .collect();
+        Ok((self.to_velocities(&v, flow), stress))
+    }
+}
+
+/// Linear background flow u∞(x) = ω∞ × x + E∞·x (E∞ symmetric traceless, ω∞ = ½∇×u∞).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearFlow {
+    pub omega: [f64; 3],
+    pub strain: [[f64; 3]; 3],
+}
+
+impl LinearFlow {
+    /// Simple shear u∞ = γ̇ y e_z: E_yz = E_zy = γ̇/2, ω∞ = (γ̇/2) e_x (SPEC §1).
+    pub fn simple_shear(shear_rate: f64) -> Result<Self> {
+        if !shear_rate.is_finite() {
+            return Err(HeteroaggError::invalid("shear_rate", "must be finite"));
+        }
+        let g = 0.5 * shear_rate;
+        Ok(Self {
+            omega: [g, 0.0, 0.0],
+            strain: [[0.0, 0.0, 0.0], [0.0, 0.0, g], [0.0, g, 0.0]],
+        })
+    }
+
+    /// u∞(x).
+    pub fn velocity(&self, x: &[f64; 3]) -> [f64; 3] {
+        let w = cross3(&self.omega, x);
+        std::array::from_fn(|i| w[i] + (0..3).map(|j| self.strain[i][j] * x[j]).sum::<f64>())
+    }
+
+    /// 5-vector of E∞ (checks symmetry and tracelessness to 1e-12 of its size).
+    fn strain5(&self) -> Result<[f64; 5]> {
+        let e = &self.strain;
+        let scale = e.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        if e.iter()
+            .flatten()
+            .chain(self.omega.iter())
+            .any(|v| !v.is_finite())
+        {
+            return Err(HeteroaggError::invalid("flow", "contains NaN or infinity"));
+        }
+        let asym =
+            (e[0][1] - e[1][0]).abs() + (e[0][2] - e[2][0]).abs() + (e[1][2] - e[2][1]).abs();
+        let tr = (e[0][0] + e[1][1] + e[2][2]).abs();
+        if asym > 1e-12 * scale || tr > 1e-12 * scale {
+            return Err(HeteroaggError::invalid(
+                "flow",
+                "strain must be symmetric and traceless",
+            ));
+        }
+        Ok(sym_to_v5(e))
+    }
+}
+
+/// Convenience: assemble + solve (no stiffness).
+pub fn velocities(
+    positions: &[[f64; 3]],
+    forces: &[[f64; 3]],
+    torques: &[[f64; 3]],
+    shear_rate: f64,
+    opts: &HydroOptions,
+) -> Result<Velocities> {
+    Resistance::assemble(positions, opts)?.solve(forces, torques, shear_rate, &[])
+}
+
+/// Time (seconds) the bare dense algebra of one `velocities` call for N spheres, on matrices of
+/// the same sizes (an SPD test matrix): Cholesky of 11N, inverse of the 6N trailing factor,
+/// triangular solves with the strain vector, Cholesky of 6N and its solve. Used by the benchmark
+/// to measure the overhead of assembly and lubrication.
+pub fn time_dense_algebra(n: usize, parallel: bool) -> f64 {
+    let par = if parallel { Par::rayon(0) } else { Par::Seq };
+    let (n5, n6, n11) = (5 * n, 6 * n, 11 * n);
+    // Well-conditioned SPD matrix of size 11N with some structure.
+    let mut m = Mat::<f64>::from_fn(n11, n11, |i, j| {
+        if i == j {
+            2.0
+        } else {
+            0.5 / (1.0 + (i as f64 - j as f64).abs())
+        }
+    });
+    let start = std::time::Instant::now();
+    let mut mem = MemBuffer::new(
+        llt::factor::cholesky_in_place_scratch::<f64>(n11, par, Default::default())
+            .or(llt::inverse::inverse_scratch::<f64>(n6, par)),
+    );
+    let stack = MemStack::new(&mut mem);
+    llt::factor::cholesky_in_place(
+        m.as_mut(),
+        Default::default(),
+        par,
+        stack,
+        Default::default(),
+    )
+    .expect("SPD test matrix");
+    let mut rfu = Mat::<f64>::zeros(n6, n6);
+    llt::inverse::inverse(
+        rfu.as_mut(),
+        m.as_ref().submatrix(n5, n5, n6, n6),
+        par,
+        stack,
+    );
+    mirror_lower(rfu.as_mut());
+    let mut t = Mat::<f64>::ones(n5, 1);
+    trsv::solve_lower_triangular_in_place(m.as_ref().submatrix(0, 0, n5, n5), t.as_mut(), par);
+    let mut y = Mat::<f64>::zeros(n6, 1);
+    faer::linalg::matmul::matmul(
+        y.as_mut(),
+        Accum::Replace,
+        m.as_ref().submatrix(n5, 0, n6, n5),
+        t.as_ref(),
+        1.0,
+        par,
+    );
+    let mut z = Mat::<f64>::zeros(n6, 1);
+    faer::linalg::matmul::matmul(
+        z.as_mut(),
+        Accum::Replace,
+        rfu.as_ref(),
+        y.as_ref(),
+        -1.0,
+        par,
+    );
+    let mut a = rfu.clone();
+    let mut mem2 = MemBuffer::new(llt::factor::cholesky_in_place_scratch::<f64>(
+        n6,
+        par,
+        Default::default(),
+    ));
+    let stack2 = MemStack::new(&mut mem2);
+    llt::factor::cholesky_in_place(
+        a.as_mut(),
+        Default::default(),
+        par,
+        stack2,
+        Default::default(),
+    )
+    .expect("SPD");
+    llt::solve::solve_in_place(a.as_ref(), z.as_mut(), par, stack2);
+    let el = start.elapsed().as_secs_f64();
+    std::hint::black_box(&z);
+    el
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::far_field::{grand_mobility, spd_inverse};
+    use super::super::lubrication::{exact_scalars, TAPER_END, TAPER_START};
+    use super::*;
+    use faer::linalg::solvers::DenseSolveCore;
+    use std::f64::consts::PI;
+
+    fn seq() -> HydroOptions {
+        HydroOptions {
+            parallel: false,
+            ..Default::default()
+        }
+    }
+
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((*state >> 11) as f64) / ((1u64 << 53) as f64)
+    }
+
+    fn unit(v: [f64; 3]) -> [f64; 3] {
+        let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        [v[0] / n, v[1] / n, v[2] / n]
+    }
+
+    fn rotation(st: &mut u64) -> [[f64; 3]; 3] {
+        let q: [f64; 4] = std::array::from_fn(|_| lcg(st) - 0.5);
+        let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let [w, x, y, z] = [q[0] / n, q[1] / n, q[2] / n, q[3] / n];
+        [
+            [
+                1.0 - 2.0 * (y * y + z * z),
+                2.0 * (x * y - w * z),
+                2.0 * (x * z + w * y),
+            ],
+            [
+                2.0 * (x * y + w * z),
+                1.0 - 2.0 * (x * x + z * z),
+                2.0 * (y * z - w * x),
+            ],
+            [
+                2.0 * (x * z - w * y),
+                2.0 * (y * z + w * x),
+                1.0 - 2.0 * (x * x + y * y),
+            ],
+        ]
+    }
+
+    fn mv(q: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
+        std::array::from_fn(|i| (0..3).map(|j| q[i][j] * v[j]).sum())
+    }
+
+    fn qtq(q: &[[f64; 3]; 3], s: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+        std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                let mut v = 0.0;
+                for k in 0..3 {
+                    for l in 0..3 {
+                        v += q[i][k] * s[k][l] * q[j][l];
+                    }
+                }
+                v
+            })
+        })
+    }
+
+    /// Random cluster: each new sphere touches (gap 1e-3..0.3) a random earlier one.
+    fn cluster(n: usize, seed: u64) -> Vec<[f64; 3]> {
+        let mut st = seed;
+        let mut pos: Vec<[f64; 3]> = vec![[0.0; 3]];
+        while pos.len() < n {
+            let base = pos[(lcg(&mut st) * pos.len() as f64) as usize];
+            let dir = unit([lcg(&mut st) - 0.5, lcg(&mut st) - 0.5, lcg(&mut st) - 0.5]);
+            let gap = if lcg(&mut st) < 0.5 {
+                1e-3
+            } else {
+                0.3 * lcg(&mut st) + 1e-3
+            };
+            let c: [f64; 3] = std::array::from_fn(|k| base[k] + (2.0 + gap) * dir[k]);
+            if pos
+                .iter()
+                .all(|p| (0..3).map(|k| (p[k] - c[k]).powi(2)).sum::<f64>() >= 4.0 + 4e-3)
+            {
+                pos.push(c);
+            }
+        }
+        pos
+    }
+
+    fn random_vectors(n: usize, st: &mut u64) -> Vec<[f64; 3]> {
+        (0..n)
+            .map(|_| [lcg(st) - 0.5, lcg(st) - 0.5, lcg(st) - 0.5])
+            .collect()
+    }
+
+    /// Independent two-sphere solution from the exact 22×22 R2B,exact (no M∞ involved):
+    /// R_FU V = F + R_FE ε, S^H = R_SE ε − R_SU V. Returns (V, S5).
+    fn exact_pair(
+        s: f64,
+        d: [f64; 3],
+        ft: [f64; 12],
+        eps5: [f64; 5],
+        cutoff: f64,
+    ) -> ([f64; 12], [f64; 10]) {
+        let s_eff = 2.0 + (s - 2.0).max(cutoff);
+        let r = pair_resistance(&exact_scalars(s_eff), d);
+        let mut rfu = [[0.0; 12]; 12];
+        for i in 0..12 {
+            for j in 0..12 {
+                rfu[i][j] = r[i][j];
+            }
+        }
+        let inv = spd_inverse(&rfu).unwrap();
+        let rhs: [f64; 12] = std::array::from_fn(|i| {
+            ft[i] + (12..22).map(|j| r[i][j] * eps5[(j - 12) % 5]).sum::<f64>()
+        });
+        let v: [f64; 12] = std::array::from_fn(|i| (0..12).map(|j| inv[i][j] * rhs[j]).sum());
+        let s5: [f64; 10] = std::array::from_fn(|b| {
+            (12..22)
+                .map(|j| r[12 + b][j] * eps5[(j - 12) % 5])
+                .sum::<f64>()
+                - (0..12).map(|j| r[12 + b][j] * v[j]).sum::<f64>()
+        });
+        (v, s5)
+    }
+
+    fn shear5(g: f64) -> [f64; 5] {
+        sym_to_v5(&[[0.0, 0.0, 0.0], [0.0, 0.0, g / 2.0], [0.0, g / 2.0, 0.0]])
+    }
+
+    #[test]
+    fn isolated_sphere_limits() {
+        let x = [[0.3, -1.2, 2.5]];
+        let res = Resistance::assemble(&x, &seq()).unwrap();
+        let f = [[1.0, -2.0, 0.5]];
+        let t = [[0.2, 0.4, -1.0]];
+        let v = res.solve(&f, &t, 0.0, &[]).unwrap();
+        for k in 0..3 {
+            assert!((v.u[0][k] - f[0][k] / (6.0 * PI)).abs() < 1e-15);
+            assert!((v.omega[0][k] - t[0][k] / (8.0 * PI)).abs() < 1e-15);
+        }
+        let g = 2.0;
+        let (v, s) = res
+            .solve_with_stresslets(&[[0.0; 3]], &[[0.0; 3]], g, &[])
+            .unwrap();
+        assert!(
+            (v.u[0][2] - g * x[0][1]).abs() < 1e-15
+                && v.u[0][0].abs() < 1e-15
+                && v.u[0][1].abs() < 1e-15
+        );
+        assert!((v.omega[0][0] - g / 2.0).abs() < 1e-15 && v.omega[0][1].abs() < 1e-15);
+        let want = 20.0 / 3.0 * PI * g / 2.0;
+        for i in 0..3 {
+            for j in 0..3 {
+                let w = if (i, j) == (1, 2) || (i, j) == (2, 1) {
+                    want
+                } else {
+                    0.0
+                };
+                assert!(
+                    (s[0][i][j] - w).abs() < 1e-13,
+                    "S[{i}][{j}] = {}",
+                    s[0][i][j]
+                );
+            }
+        }
+        // Far pair: self term and the Oseen cross term c0(1/r + 1/r) along the line of centres.
+        let res = Resistance::assemble(&[[0.0; 3], [1e4, 0.0, 0.0]], &seq()).unwrap();
+        let v = res
+            .solve(&[[1.0, 0.0, 0.0], [0.0; 3]], &[[0.0; 3]; 2], 0.0, &[])
+            .unwrap();
+        assert!((v.u[0][0] - 1.0 / (6.0 * PI)).abs() < 1e-9);
+        assert!((v.u[1][0] - 2.0 / (8.0 * PI * 1e4)).abs() < 1e-10);
+    }
+
+    #[test]
+    fn two_spheres_equal_exact_two_sphere_result() {
+        let mut st = 11u64;
+        for s in [2.0005, 2.001, 2.01, 2.1, 2.5, 3.0, 5.0, TAPER_START] {
+            let d = unit([1.0, 2.0, -0.5]);
+            let x = [
+                [0.2, -0.1, 0.4],
+                [0.2 + s * d[0], -0.1 + s * d[1], 0.4 + s * d[2]],
+            ];
+            let opts = seq();
+            let res = Resistance::assemble(&x, &opts).unwrap();
+            // R_FU equals the exact 12×12 block.
+            let r = pair_resistance(
+                &exact_scalars(2.0 + (s - 2.0).max(opts.lubrication_cutoff)),
+                d,
+            );
+            let scale = r.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+            for i in 0..12 {
+                for j in 0..12 {
+                    assert!(
+                        (res.r_fu()[(i, j)] - r[i][j]).abs() < 1e-11 * scale,
+                        "s={s} R_FU[{i},{j}]"
+                    );
+                }
+            }
+            let f = random_vectors(2, &mut st);
+            let t = random_vectors(2, &mut st);
+            let g = 0.7;
+            let (v, sh) = res.solve_with_stresslets(&f, &t, g, &[]).unwrap();
+            let ft: [f64; 12] = std::array::from_fn(|i| {
+                if i % 6 < 3 {
+                    f[i / 6][i % 6]
+                } else {
+                    t[i / 6][i % 6 - 3]
+                }
+            });
+            let (ve, se) = exact_pair(s, d, ft, shear5(g), opts.lubrication_cutoff);
+            let flow = LinearFlow::simple_shear(g).unwrap();
+            for a in 0..2 {
+                let uinf = flow.velocity(&x[a]);
+                for k in 0..3 {
+                    assert!(
+                        (v.u[a][k] - uinf[k] - ve[6 * a + k]).abs() < 1e-10,
+                        "s={s} U"
+                    );
+                    assert!(
+                        (v.omega[a][k] - flow.omega[k] - ve[6 * a + 3 + k]).abs() < 1e-10,
+                        "s={s} Ω"
+                    );
+                }
+                let s5 = sym_to_v5(&sh[a]);
+                let smax = se.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+                for b in 0..5 {
+                    assert!((s5[b] - se[5 * a + b]).abs() < 1e-10 * smax, "s={s} S");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn golden_two_sphere_shear_and_forced() {
+        // fts_assembly.md §6.7 (made with the csv scalars at the node s = 2.5, five significant
+        // digits → compare at 1e-4 relative to the largest component of each quantity).
+        let e = unit([1.0, 1.0, 1.0]);
+        let x = [[0.0; 3], [2.5 * e[0], 2.5 * e[1], 2.5 * e[2]]];
+        let res = Resistance::assemble(&x, &seq()).unwrap();
+        let (v, s) = res
+            .solve_with_stresslets(&[[0.0; 3]; 2], &[[0.0; 3]; 2], 1.0, &[])
+            .unwrap();
+        let chk = |got: &[f64], want: &[f64], what: &str| {
+            let sc = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (g, w) in got.iter().zip(want) {
+                assert!(
+                    (g - w).abs() <= 1e-4 * sc,
+                    "{what}: got {got:?} want {want:?}"
+                );
+            }
+        };
+        chk(&v.u[0], &[0.07004009, 0.09042619, 0.09042619], "U1");
+        chk(&v.u[1], &[-0.07004009, -0.09042619, 1.35294949], "U2");
+        chk(&v.omega[0], &[0.5, -0.02418692, 0.02418692], "Ω1");
+        chk(&v.omega[1], &[0.5, -0.02418692, 0.02418692], "Ω2");
+        for a in 0..2 {
+            let sa = &s[a];
+            chk(
+                &[sa[0][0], sa[1][1], sa[2][2], sa[0][1], sa[0][2], sa[1][2]],
+                &[
+                    0.19706787,
+                    -0.09853394,
+                    -0.09853394,
+                    1.20345012,
+                    1.20345012,
+                    11.33761911,
+                ],
+                "S",
+            );
+        }
+        let v = res
+            .solve(&[[1.0, 0.0, 0.0], [0.0; 3]], &[[0.0; 3]; 2], 0.0, &[])
+            .unwrap();
+        chk(
+            &v.u[0],
+            &[0.05148099, -0.00124712, -0.00124712],
+            "U1 forced",
+        );
+        chk(&v.u[1], &[0.02170974, 0.00407075, 0.00407075], "U2 forced");
+        chk(&v.omega[0], &[0.0, -0.00021229, 0.00021229], "Ω1 forced");
+        chk(&v.omega[1], &[0.0, -0.00368579, 0.00368579], "Ω2 forced");
+    }
+
+    #[test]
+    fn resistance_matches_explicit_assembly_and_is_spd() {
+        // Independent construction: invert the full 11N M∞, add the scattered 22×22 pair
+        // corrections, take the FU block; compare with the Schur-complement R_FU.
+        let x = cluster(5, 3);
+        let opts = seq();
+        let res = Resistance::assemble(&x, &opts).unwrap();
+        let n = x.len();
+        let m = grand_mobility(&x);
+        let dim = 11 * n;
+        let fm = Mat::<f64>::from_fn(dim, dim, |i, j| m[i][j]);
+        let inv = fm.llt(faer::Side::Lower).unwrap().inverse();
+        let mut rfu = Mat::<f64>::from_fn(6 * n, 6 * n, |i, j| inv[(i, j)]);
+        for p in 0..n {
+            for q in p + 1..n {
+                let dx: [f64; 3] = std::array::from_fn(|k| x[q][k] - x[p][k]);
+                let s = dx.iter().map(|v| v * v).sum::<f64>().sqrt();
+                let sc = super::super::lubrication::difference_scalars_with(
+                    s,
+                    opts.lubrication_cutoff,
+                    &exact_scalars,
+                );
+                let w = super::super::lubrication::taper(s);
+                let sc = PairScalars::from_array(sc.to_array().map(|v| v * w));
+                let r = pair_resistance(&sc, unit(dx));
+                for i in 0..12 {
+                    for j in 0..12 {
+                        let gi = 6 * if i < 6 { p } else { q } + i % 6;
+                        let gj = 6 * if j < 6 { p } else { q } + j % 6;
+                        rfu[(gi, gj)] += r[i][j];
+                    }
+                }
+            }
+        }
+        let scale = (0..6 * n).fold(0.0f64, |mx, i| mx.max(rfu[(i, i)].abs()));
+        let mut asym = 0.0f64;
+        for i in 0..6 * n {
+            for j in 0..6 * n {
+                assert!(
+                    (res.r_fu()[(i, j)] - rfu[(i, j)]).abs() < 1e-9 * scale,
+                    "R_FU[{i},{j}]"
+                );
+                asym = asym.max((res.r_fu()[(i, j)] - res.r_fu()[(j, i)]).abs());
+            }
+        }
+        assert!(asym < 1e-12 * scale, "asymmetry {asym}");
+        let ev = res
+            .r_fu()
+            .self_adjoint_eigenvalues(faer::Side::Lower)
+            .unwrap();
+        assert!(ev.iter().all(|&l| l > 0.0), "R_FU not positive definite");
+        // Full 11N grand resistance of the same cluster is SPD too.
+        let mut full = inv.clone();
+        for p in 0..n {
+            for q in p + 1..n {
+                let dx: [f64; 3] = std::array::from_fn(|k| x[q][k] - x[p][k]);
+                let s = dx.iter().map(|v| v * v).sum::<f64>().sqrt();
+                let sc = super::super::lubrication::correction_scalars(s, opts.lubrication_cutoff)
+                    .unwrap();
+                let r = pair_resistance(&sc, unit(dx));
+                let g = |k: usize| match pair_to_global(p, q, k) {
+                    (true, i) => i,
+                    (false, i) => 6 * n + i,
+                };
+                for i in 0..22 {
+                    for j in 0..22 {
+                        full[(g(i), g(j))] += r[i][j];
+                    }
+                }
+            }
+        }
+        let ev = full.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
+        assert!(
+            ev.iter().all(|&l| l > 0.0),
+            "grand resistance not positive definite"
+        );
+    }
+
+    #[test]
+    fn rotation_and_permutation_invariance() {
+        let mut st = 5u64;
+        let x = cluster(6, 17);
+        let f = random_vectors(6, &mut st);
+        let t = random_vectors(6, &mut st);
+        // A general linear flow: rotate it together with the particles.
+        let flow = LinearFlow {
+            omega: [0.3, -0.2, 0.5],
+            strain: [[0.4, 0.1, -0.3], [0.1, -0.1, 0.2], [-0.3, 0.2, -0.3]],
+        };
+        let res = Resistance::assemble(&x, &seq()).unwrap();
+        let (v, s) = res
+            .solve_linear_flow_with_stresslets(&f, &t, &flow, &[])
+            .unwrap();
+        let q = rotation(&mut st);
+        let shift = [3.0, -1.0, 2.0];
+        let xr: Vec<[f64; 3]> = x
+            .iter()
+            .map(|p| {
+                let r = mv(&q, p);
+                std::array::from_fn(|k| r[k] + shift[k])
+            })
+            .collect();
+        let fr: Vec<[f64; 3]> = f.iter().map(|p| mv(&q, p)).collect();
+        let tr: Vec<[f64; 3]> = t.iter().map(|p| mv(&q, p)).collect();
+        // Rotated flow about the shifted origin: u'(x') = Q u(Qᵀ(x' − shift)); as a linear flow
+        // about the origin this adds a uniform velocity −Q u(Qᵀ shift), handled by comparing
+        // disturbance velocities U − u∞(x).
+        let flow_r = LinearFlow {
+            omega: mv(&q, &flow.omega),
+            strain: qtq(&q, &flow.strain),
+        };
+        let res_r = Resistance::assemble(&xr, &seq()).unwrap();
+        let (vr, sr) = res_r
+            .solve_linear_flow_with_stresslets(&fr, &tr, &flow_r, &[])
+            .unwrap();
+        for a in 0..6 {
+            let u0 = flow.velocity(&x[a]);
+            let du: [f64; 3] = std::array::from_fn(|k| v.u[a][k] - u0[k]);
+            let u0r = flow_r.velocity(&xr[a]);
+            let want = mv(&q, &du);
+            let wr = mv(&q, &v.omega[a]);
+            let srot = qtq(&q, &s[a]);
+            for k in 0..3 {
+                assert!((vr.u[a][k] - u0r[k] - want[k]).abs() < 1e-11, "U rotation");
+                assert!((vr.omega[a][k] - wr[k]).abs() < 1e-11, "Ω rotation");
+                for l in 0..3 {
+                    assert!((sr[a][k][l] - srot[k][l]).abs() < 1e-10, "S rotation");
+                }
+            }
+        }
+        // Permutation.
+        let perm = [3usize, 0, 5, 1, 4, 2];
+        let xp: Vec<[f64; 3]> = perm.iter().map(|&i| x[i]).collect();
+        let fp: Vec<[f64; 3]> = perm.iter().map(|&i| f[i]).collect();
+        let tp: Vec<[f64; 3]> = perm.iter().map(|&i| t[i]).collect();
+        let resp = Resistance::assemble(&xp, &seq()).unwrap();
+        let (vp, sp) = resp
+            .solve_linear_flow_with_stresslets(&fp, &tp, &flow, &[])
+            .unwrap();
+        for (a, &i) in perm.iter().enumerate() {
+            for k in 0..3 {
+                assert!((vp.u[a][k] - v.u[i][k]).abs() < 1e-12);
+                assert!((vp.omega[a][k] - v.omega[i][k]).abs() < 1e-12);
+                for l in 0..3 {
+                    assert!((sp[a][k][l] - s[i][k][l]).abs() < 1e-11);
+                }
+            }
+        }
+        // Simple shear is invariant under a rotation by π about the vorticity axis x.
+        let g = 1.3;
+        let vs = res.solve(&f, &t, g, &[]).unwrap();
+        let qx = [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]];
+        let xq: Vec<[f64; 3]> = x.iter().map(|p| mv(&qx, p)).collect();
+        let fq: Vec<[f64; 3]> = f.iter().map(|p| mv(&qx, p)).collect();
+        let tq: Vec<[f64; 3]> = t.iter().map(|p| mv(&qx, p)).collect();
+        let vq = velocities(&xq, &fq, &tq, g, &seq()).unwrap();
+        for a in 0..6 {
+            let (uw, ww) = (mv(&qx, &vs.u[a]), mv(&qx, &vs.omega[a]));
+            for k in 0..3 {
+                assert!(
+                    (vq.u[a][k] - uw[k]).abs() < 1e-11 && (vq.omega[a][k] - ww[k]).abs() < 1e-11
+                );
+            }
+        }
+        // Parallel and sequential agree.
+        let vpar = velocities(&x, &f, &t, g, &HydroOptions::default()).unwrap();
+        for a in 0..6 {
+            for k in 0..3 {
+                assert!((vpar.u[a][k] - vs.u[a][k]).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn stiffness_enters_resistance() {
+        let mut st = 9u64;
+        let x = cluster(4, 23);
+        let res = Resistance::assemble(&x, &seq()).unwrap();
+        let f = random_vectors(4, &mut st);
+        let t = random_vectors(4, &mut st);
+        for kscale in [50.0, -50.0] {
+            // -50 makes R_FU + K indefinite (LU path); the asymmetric one also takes LU.
+            let d = unit([x[1][0] - x[0][0], x[1][1] - x[0][1], x[1][2] - x[0][2]]);
+            let k: [[f64; 3]; 3] = std::array::from_fn(|i| {
+                std::array::from_fn(|j| kscale * d[i] * d[j] + if i == j { 0.3 } else { 0.0 })
+            });
+            let mut kas = k;
+            kas[0][1] += 0.1;
+            for kk in [k, kas] {
+                let stiff = [PairStiffness { p: 0, q: 1, k: kk }];
+                let v = res.solve(&f, &t, 0.5, &stiff).unwrap();
+                // Residual check: (R_FU + K) V − (F,T) − R_FE ε = 0.
+                let vv: Vec<f64> = (0..24)
+                    .map(|i| {
+                        let (a, k) = (i / 6, i % 6);
+                        let fl = LinearFlow::simple_shear(0.5).unwrap();
+                        if k < 3 {
+                            v.u[a][k] - fl.velocity(&x[a])[k]
+                        } else {
+                            v.omega[a][k - 3] - fl.omega[k - 3]
+                        }
+                    })
+                    .collect();
+                let mut a = res.rfu.clone();
+                Resistance::add_stiffness(&mut a, &stiff);
+                let rfe = res.rfe_times(&shear5(0.5));
+                for i in 0..24 {
+                    let lhs: f64 = (0..24).map(|j| a[(i, j)] * vv[j]).sum();
+                    let rhs = if i % 6 < 3 {
+                        f[i / 6][i % 6]
+                    } else {
+                        t[i / 6][i % 6 - 3]
+                    } + rfe[i];
+                    assert!(
+                        (lhs - rhs).abs() < 1e-9 * (1.0 + rhs.abs()),
+                        "residual {i}: {lhs} vs {rhs}"
+                    );
+                }
+            }
+        }
+        assert!(res
+            .solve(
+                &f,
+                &t,
+                0.0,
+                &[PairStiffness {
+                    p: 0,
+                    q: 9,
+                    k: [[0.0; 3]; 3]
+                }]
+            )
+            .is_err());
+    }
+
+    #[test]
+    fn batchelor_green_functions_vs_reference() {
+        // relative_motion_equal.csv (5 significant digits): recipes of fts_assembly.md §5.
+        let rows = [
+            (2.025, 0.04345, 0.51138, 0.91204, 0.21784),
+            (2.05, 0.07867, 0.53034, 0.84184, 0.19008),
+            (2.1, 0.13489, 0.55639, 0.73244, 0.15555),
+            (2.2, 0.21619, 0.59262, 0.58198, 0.11437),
+            (2.5, 0.36070, 0.66141, 0.34765, 0.05650),
+            (3.0, 0.49052, 0.72967, 0.18666, 0.02228),
+            (4.0, 0.62630, 0.80440, 0.07629, 0.00525),
+        ];
+        for (s, g, h, a, b) in rows {
+            let (ga, ha, aa, ba) = relative_motion(s);
+            // 5 significant digits printed: one unit in the last printed place (half for the
+            // rounding, half for the reference's interpolated scalars).
+            let tol = |v: f64| 10f64.powf(v.abs().log10().floor() - 4.0);
+            assert!((ga - g).abs() <= tol(g), "G({s}) = {ga} vs {g}");
+            assert!((ha - h).abs() <= tol(h), "H({s}) = {ha} vs {h}");
+            assert!((aa - a).abs() <= tol(a), "A({s}) = {aa} vs {a}");
+            assert!((ba - b).abs() <= tol(b), "B({s}) = {ba} vs {b}");
+        }
+    }
+
+    /// Batchelor–Green G, H, A, B at separation s from the solver (§5 recipes).
+    fn relative_motion(s: f64) -> (f64, f64, f64, f64) {
+        let x = [[0.0; 3], [s, 0.0, 0.0]];
+        let res = Resistance::assemble(&x, &seq()).unwrap();
+        let z = [[0.0; 3]; 2];
+        let fx = res
+            .solve_linear_flow(
+                &[[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]],
+                &z,
+                &LinearFlow {
+                    omega: [0.0; 3],
+                    strain: [[0.0; 3]; 3],
+                },
+                &[],
+            )
+            .unwrap();
+        let fy = res
+            .solve_linear_flow(
+                &[[0.0, -1.0, 0.0], [0.0, 1.0, 0.0]],
+                &z,
+                &LinearFlow {
+                    omega: [0.0; 3],
+                    strain: [[0.0; 3]; 3],
+                },
+                &[],
+            )
+            .unwrap();
+        let g = 3.0 * PI * (fx.u[1][0] - fx.u[0][0]);
+        let h = 3.0 * PI * (fy.u[1][1] - fy.u[0][1]);
+        let ext = LinearFlow {
+            omega: [0.0; 3],
+            strain: [[1.0, 0.0, 0.0], [0.0, -0.5, 0.0], [0.0, 0.0, -0.5]],
+        };
+        let va = res.solve_linear_flow(&z, &z, &ext, &[]).unwrap();
+        let a = 1.0 - (va.u[1][0] - va.u[0][0]) / s;
+        let sh = LinearFlow {
+            omega: [0.0, 0.0, 0.5],
+            strain: [[0.0, 0.5, 0.0], [0.5, 0.0, 0.0], [0.0, 0.0, 0.0]],
+        };
+        let vb = res.solve_linear_flow(&z, &z, &sh, &[]).unwrap();
+        let wxr = cross3(&sh.omega, &[s, 0.0, 0.0]);
+        let b = 1.0 - 2.0 * (vb.u[1][1] - vb.u[0][1] - wxr[1]) / s;
+        (g, h, a, b)
+    }
+
+    #[test]
+    fn batchelor_green_far_field_series() {
+        // Far-field series (near_field_equal.md): A ≈ 5/s³ − 8/s⁵ + 25/s⁶ …, B ≈ (16/s⁵ + …)/3,
+        // G ≈ 1 − 3/(2s) + 1/s³ − 15/(4s⁴), H ≈ 1 − 3/(4s) − 1/(2s³). The truncation error of the
+        // printed series is O(s⁻¹²) for A, B and O(s⁻⁵) for G, H.
+        for s in [10.0, 15.0, 25.0] {
+            let (g, h, a, b) = relative_motion(s);
+            let aser = 5.0 / s.powi(3) - 8.0 / s.powi(5) + 25.0 / s.powi(6) - 35.0 / s.powi(8)
+                + 125.0 / s.powi(9)
+                - 102.0 / s.powi(10)
+                + 12.5 / s.powi(11)
+                + 430.0 / s.powi(12);
+            let bser = (16.0 / s.powi(5) + 10.0 / s.powi(8)
+                - 36.0 / s.powi(10)
+                - 25.0 / s.powi(11)
+                - 36.0 / s.powi(12))
+                / 3.0;
+            let gser = 1.0 - 1.5 / s + 1.0 / s.powi(3) - 3.75 / s.powi(4);
+            let hser = 1.0 - 0.75 / s - 0.5 / s.powi(3);
+            // RPY far field + pair correction: the pair correction vanishes beyond TAPER_END,
+            // so A, B carry the M∞-level error there (O(s⁻⁷) relative terms: bound 30/s⁷).
+            assert!(
+                (a - aser).abs() < 30.0 / s.powi(7) + 1e-4 * aser,
+                "A({s}) = {a} vs {aser}"
+            );
+            assert!(
+                (b - bser).abs() < 30.0 / s.powi(7),
+                "B({s}) = {b} vs {bser}"
+            );
+            assert!(
+                (g - gser).abs() < 20.0 / s.powi(5),
+                "G({s}) = {g} vs {gser}"
+            );
+            assert!(
+                (h - hser).abs() < 20.0 / s.powi(5),
+                "H({s}) = {h} vs {hser}"
+            );
+        }
+    }
+
+    #[test]
+    fn taper_error_below_1e4_and_continuous() {
+        // Error of the cut: two spheres with the tapered correction vs the exact two-sphere
+        // result, for forces, torques and shear of unit size (velocities in units of the
+        // isolated-sphere response 1/(6π), 1/(8π), γ̇a).
+        let d = unit([0.3, -0.5, 0.8]);
+        let cases: [([f64; 12], f64, f64); 5] = [
+            (
+                [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                0.0,
+                1.0 / (6.0 * PI),
+            ),
+            (
+                [0.0, 1.0, -0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                0.0,
+                1.0 / (6.0 * PI),
+            ),
+            (
+                [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                0.0,
+                1.0 / (8.0 * PI),
+            ),
+            (
+                [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0],
+                0.0,
+                1.0 / (8.0 * PI),
+            ),
+            ([0.0; 12], 1.0, 1.0),
+        ];
+        let mut worst = 0.0f64;
+        let mut s = TAPER_START;
+        while s <= 12.0 {
+            let x = [[0.0; 3], [s * d[0], s * d[1], s * d[2]]];
+            let res = Resistance::assemble(&x, &seq()).unwrap();
+            for (ft, g, scale) in cases {
+                let f = [[ft[0], ft[1], ft[2]], [ft[6], ft[7], ft[8]]];
+                let t = [[ft[3], ft[4], ft[5]], [ft[9], ft[10], ft[11]]];
+                let v = res.solve(&f, &t, g, &[]).unwrap();
+                let (ve, _) = exact_pair(s, d, ft, shear5(g), 2e-4);
+                let fl = LinearFlow::simple_shear(g).unwrap();
+                for a in 0..2 {
+                    let u0 = fl.velocity(&x[a]);
+                    for k in 0..3 {
+                        worst = worst.max((v.u[a][k] - u0[k] - ve[6 * a + k]).abs() / scale);
+                        worst = worst
+                            .max((v.omega[a][k] - fl.omega[k] - ve[6 * a + 3 + k]).abs() / scale);
+                    }
+                }
+            }
+            s += 0.25;
+        }
+        assert!(worst <= 1e-4, "error of the lubrication cut {worst}");
+        // Continuity: U(s) sampled with step 1e-4 across the taper; the largest step must be of
+        // the size of the smooth slope × step (no jumps at TAPER_START or TAPER_END).
+        let f = [[1.0, 0.3, 0.0], [0.0; 3]];
+        let uat = |s: f64| {
+            let x = [[0.0; 3], [s * d[0], s * d[1], s * d[2]]];
+            let v = velocities(&x, &f, &[[0.0; 3]; 2], 1.0, &seq()).unwrap();
+            [v.u[0][0], v.u[1][0], v.u[1][2], v.omega[0][1]]
+        };
+        let h = 1e-4;
+        for s0 in [TAPER_START, TAPER_END] {
+            let (a, b, c) = (uat(s0 - h), uat(s0), uat(s0 + h));
+            for k in 0..4 {
+                let (d1, d2) = (b[k] - a[k], c[k] - b[k]);
+                // First differences agree to O(h²·U''): no kink or jump.
+                assert!(
+                    (d1 - d2).abs() < 1e-8,
+                    "discontinuity at s={s0}: {d1} vs {d2}"
+                );
+            }
+        }
+    }
+}
