@@ -9,5 +9,18 @@ from heteroagg import colloid
 from heteroagg._core import HeteroaggError
 from heteroagg._core import __version__ as __version__
 from heteroagg.config import PhysicalParams
+from heteroagg.efficiency import EfficiencyMap, efficiency_curve, efficiency_map
+from heteroagg.encounter import DemOptions, EncounterResult, simulate_encounter
 
-__all__ = ["HeteroaggError", "PhysicalParams", "__version__", "colloid"]
+__all__ = [
+    "DemOptions",
+    "EfficiencyMap",
+    "EncounterResult",
+    "HeteroaggError",
+    "PhysicalParams",
+    "__version__",
+    "colloid",
+    "efficiency_curve",
+    "efficiency_map",
+    "simulate_encounter",
+]

@@ -355,7 +355,7 @@ pub fn run<M: Mobility, F: PairForce>(
     let mut contact_strain: Option<f64> = None;
     let (mut min_dt, mut max_dt) = (f64::INFINITY, 0.0f64);
     let mut asm = Some(mob.assemble(&x)?);
-    let mut last_err = String::new();
+    let mut last_err;
 
     let outcome = loop {
         // End conditions at the current state.
@@ -415,14 +415,12 @@ pub fn run<M: Mobility, F: PairForce>(
             if c2 > 1.0 {
                 return Ok((half2, f64::INFINITY, Some(c2), c2));
             }
-            if std::env::var("DEM_DEBUG").is_ok() { eprintln!("t {t:.5} h {h:.3e} c1 {c1:.3} c2 {c2:.3}"); }
             let mut err: f64 = 0.0;
             for (a, b) in full.iter().zip(half2.iter()) {
                 for c in 0..3 {
                     err = err.max((a[c] - b[c]).abs());
                 }
             }
-            if std::env::var("DEM_DEBUG").is_ok() { let dd = sub(x[1], x[0]); let rr = norm(dd); eprintln!("   err {err:.3e} dz {:.3e} {:.3e} {:.3e} n {:.3} {:.3} {:.3} gap0 {:.4e} gf {:.4e} gh {:.4e} e0 {:.3e}", full[1][0]-half2[1][0], full[1][1]-half2[1][1], full[1][2]-half2[1][2], dd[0]/rr, dd[1]/rr, dd[2]/rr, rr-2.0, norm(sub(full[1],full[0]))-2.0, norm(sub(half2[1],half2[0]))-2.0, full[0][0]-half2[0][0]); }
             Ok((half2, err, None, c1.max(c2)))
         })();
         let factor = match trial {

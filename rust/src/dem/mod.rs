@@ -6,6 +6,7 @@
 //! * `forces` — the SPEC §3 pair force (`colloid`) in internal units.
 //! * `encounter` — the SD-DEM encounter model, set-up helpers and the map nodes.
 
+pub mod encounter;
 pub mod forces;
 pub mod integrator;
 
