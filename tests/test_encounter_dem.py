@@ -84,10 +84,19 @@ def test_halving_tolerances_keeps_outcomes_and_structures(phys):
         r2 = simulate_encounter(pi, pj, "A", "B", phys, fine)
         assert r1.outcome == r2.outcome, (y, r1, r2)
         if r1.outcome == "aggregated":
-            # Contact strain within 1e-3 relative, final doublet positions within 1e-3 a.
+            # Contact strain within 1e-3 relative; the doublet keeps its bond length (2% of the
+            # 0.53 nm overlap) and its orientation after the restructuring strain agrees to
+            # 1e-2 a (first-order method: the global phase error scales with the step), and the
+            # difference shrinks under a further halving.
             assert r1.contact_strain == pytest.approx(r2.contact_strain, rel=1e-3)
-            d = np.abs((r1.positions_j - r2.positions_j) / A).max()
-            assert d < 1e-3, (y, d)
+            g1 = np.linalg.norm(r1.positions_j[0] - r1.positions_i[0]) - 2 * A
+            g2 = np.linalg.norm(r2.positions_j[0] - r2.positions_i[0]) - 2 * A
+            assert g1 == pytest.approx(g2, rel=0.02)
+            d12 = np.abs((r1.positions_j - r2.positions_j) / A).max()
+            assert d12 < 1e-2, (y, d12)
+            r3 = simulate_encounter(pi, pj, "A", "B", phys, base.refined(0.25))
+            d23 = np.abs((r2.positions_j - r3.positions_j) / A).max()
+            assert d23 < d12, (y, d12, d23)
         else:
             d = np.abs((r1.positions_j - r2.positions_j) / A).max()
             assert d < 1e-2, (y, d)

@@ -64,7 +64,7 @@ def evaluate_nodes(
 
     The nodes are split into ``chunks`` interleaved batches (each batch runs in parallel in the
     engine); ``progress(n_done)`` is called after each batch. Returns a polars table with x, y,
-    outcome, steps, rejected, strain, contact_strain, wall_s, final_gap (radii).
+    outcome, steps, rejected, strain, contact_strain, wall_s, min_gap, final_gap (radii).
     """
     params = _params(params)
     options = options or DemOptions()
@@ -118,6 +118,7 @@ def evaluate_nodes(
             "strain": np.asarray(cols.get("strain", []), dtype=float)[inv],
             "contact_strain": [cols["contact_strain"][i] for i in inv] if n else [],
             "wall_s": np.asarray(cols.get("wall_s", []), dtype=float)[inv],
+            "min_gap": np.asarray(cols.get("min_gap", []), dtype=float)[inv],
             "final_gap": np.asarray(cols.get("final_gap", []), dtype=float)[inv],
         },
         schema_overrides={"outcome": pl.Utf8, "contact_strain": pl.Float64},

@@ -147,6 +147,8 @@ class EncounterResult:
     outcome: "aggregated", "missed" or "timeout" (timeouts count as missed); steps / rejected:
     accepted and rejected steps; strain: γ̇t at the end; contact_strain: γ̇t of the first contact
     (None without contact); time_s / contact_time_s: the same in seconds; wall_s: wall time;
+    min_gap: smallest gap between the clusters during the run (m); min_step / max_step: smallest
+    and largest accepted step (strain);
     positions_i / positions_j: final coordinates (m), shapes (n_i, 3) and (n_j, 3).
     """
 
@@ -158,6 +160,7 @@ class EncounterResult:
     time_s: float
     contact_time_s: float | None
     wall_s: float
+    min_gap: float
     min_step: float
     max_step: float
     positions_i: np.ndarray = field(repr=False)
@@ -251,6 +254,7 @@ def simulate_encounter(
         time_s=float(out["strain"]) / g,
         contact_time_s=None if cs is None else cs / g,
         wall_s=float(out["wall_s"]),
+        min_gap=float(out["min_gap"]) * a,
         min_step=float(out["min_dt"]),
         max_step=float(out["max_dt"]),
         positions_i=np.asarray(out["positions_i"]) * a,

@@ -79,6 +79,8 @@ pub struct EncounterOutput {
     pub rejected: u64,
     pub strain: f64,
     pub contact_strain: Option<f64>,
+    /// Smallest gap between the clusters during the run (radii).
+    pub min_gap: f64,
     pub min_dt: f64,
     pub max_dt: f64,
     pub wall_s: f64,
@@ -108,9 +110,7 @@ fn gap(a: Vec3, b: Vec3) -> f64 {
 /// Outer radius (radii) of a cluster: max |x_p − x_cm| + 1 (SPEC §4).
 pub fn outer_radius(p: &[Vec3]) -> f64 {
     let c = com(p);
-    p.iter()
-        .map(|v| gap(*v, c) + 3.0)
-        .fold(0.0, f64::max)
+    p.iter().map(|v| gap(*v, c) + 3.0).fold(0.0, f64::max)
 }
 
 /// SPEC §4 set-up (without the random rotations, applied by the caller): cluster i with its
@@ -142,7 +142,10 @@ impl SdDem {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(HeteroaggError::invalid(name, format!("must be finite and > 0, got {v}")))
+                Err(HeteroaggError::invalid(
+                    name,
+                    format!("must be finite and > 0, got {v}"),
+                ))
             }
         };
         pos("radius", colloid.radius)?;
@@ -201,9 +204,13 @@ impl SdDem {
             off[2],
             self.psi
         );
-        let bad = |field: &str, msg: String| HeteroaggError::invalid(field, format!("{msg} in {ctx}"));
+        let bad =
+            |field: &str, msg: String| HeteroaggError::invalid(field, format!("{msg} in {ctx}"));
         if pi.is_empty() || pj.is_empty() {
-            return Err(bad("positions", "both clusters need at least one particle".into()));
+            return Err(bad(
+                "positions",
+                "both clusters need at least one particle".into(),
+            ));
         }
         if !finite_pos(pi) {
             return Err(bad("positions_i", "non-finite coordinate".into()));
@@ -216,7 +223,10 @@ impl SdDem {
         }
         let nt = self.psi.len();
         if inp.types_i.iter().chain(inp.types_j).any(|&t| t >= nt) {
-            return Err(bad("types", format!("types must be < {nt} (one psi per type)")));
+            return Err(bad(
+                "types",
+                format!("types must be < {nt} (one psi per type)"),
+            ));
         }
         let od = &self.dem;
         for a in pi {
@@ -272,6 +282,7 @@ impl SdDem {
             rejected: r.rejected,
             strain: r.strain,
             contact_strain: r.contact_strain,
+            min_gap: r.min_gap,
             min_dt: r.min_dt,
             max_dt: r.max_dt,
             wall_s: r.wall_s,

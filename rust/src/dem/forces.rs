@@ -30,7 +30,8 @@ impl ColloidForces {
         let mut ranges = vec![0.0; nt * nt];
         for i in 0..nt {
             for j in 0..nt {
-                ranges[i * nt + j] = colloid::interaction_range(&params, psi[i], psi[j], force_cut) / a;
+                ranges[i * nt + j] =
+                    colloid::interaction_range(&params, psi[i], psi[j], force_cut) / a;
             }
         }
         Self {
@@ -116,9 +117,12 @@ mod tests {
             .map(|c| (r.positions[0][c] - r.positions[1][c]).powi(2))
             .sum::<f64>()
             .sqrt();
-        // The last step leaves a small stretch from the rotation of the bond (~ r(ωΔt/2)²/2).
-        assert!((d - 2.0 - h_eq).abs() < 1e-2 * h_eq.abs(), "{} vs {h_eq}", d - 2.0);
-        eprintln!("implicit: steps {} rejected {} (closure {}, error {}) contact at {:?} strain {} min_dt {:.2e} max_dt {:.2e}", r.steps, r.rejected, r.rejected_closure, r.rejected_error, r.contact_strain, r.strain, r.min_dt, r.max_dt);
+        // The final short step relaxes the rotation stretch of the last long step.
+        assert!(
+            (d - 2.0 - h_eq).abs() < 1e-4 * h_eq.abs(),
+            "{} vs {h_eq}",
+            d - 2.0
+        );
         assert!(r.steps < 3000, "steps {} rejected {}", r.steps, r.rejected);
         // Explicit Euler cannot do this within a modest step budget.
         let e = run(

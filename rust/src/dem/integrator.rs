@@ -21,6 +21,9 @@
 
 use std::time::Instant;
 
+/// Length (strain) of the final relaxation step of implicit runs.
+pub const POLISH_STEP: f64 = 1e-4;
+
 /// A 3-vector.
 pub type Vec3 = [f64; 3];
 
@@ -194,6 +197,8 @@ pub struct RunResult {
     pub strain: f64,
     /// Strain of the first contact between the two clusters.
     pub contact_strain: Option<f64>,
+    /// Smallest gap between the clusters over the run (radii).
+    pub min_gap: f64,
     /// Smallest and largest accepted step (strain).
     pub min_dt: f64,
     pub max_dt: f64,
@@ -356,29 +361,40 @@ pub fn run<M: Mobility, F: PairForce>(
     let (mut min_dt, mut max_dt) = (f64::INFINITY, 0.0f64);
     let mut asm = Some(mob.assemble(&x)?);
     let mut last_err;
+    let mut min_gap = f64::INFINITY;
+    // Implicit runs end with one short step: it relaxes the residual bond stretch that a long
+    // step leaves (a rotating bond is stretched by ~ r (ωΔt)²/8 after two half steps), so the
+    // returned structures sit at the force balance. Strain targets account for it.
+    let polish = match opts.integrator {
+        Integrator::Implicit => POLISH_STEP.min(0.5 * opts.max_step),
+        Integrator::Explicit => 0.0,
+    };
 
     let outcome = loop {
         // End conditions at the current state.
         let (inter, _) = min_gaps(&x, n_i);
+        min_gap = min_gap.min(inter);
         if contact_strain.is_none() && inter <= opts.contact_gap {
             contact_strain = Some(t);
         }
         let t_end = match contact_strain {
             Some(tc) => {
-                if t >= tc + opts.restructure_strain - 1e-12 {
+                let te = tc + (opts.restructure_strain - polish).max(0.0);
+                if t >= te - 1e-12 {
                     break Outcome::Aggregated;
                 }
-                tc + opts.restructure_strain
+                te
             }
             None => {
                 let rel = direction * (com_z(&x[n_i..]) - com_z(&x[..n_i]));
                 if rel >= z_end {
                     break Outcome::Missed;
                 }
-                if t >= opts.max_strain - 1e-12 {
+                let te = opts.max_strain - polish;
+                if t >= te - 1e-12 {
                     break Outcome::Timeout;
                 }
-                opts.max_strain
+                te
             }
         };
         let elapsed = start.elapsed().as_secs_f64();
@@ -479,6 +495,25 @@ pub fn run<M: Mobility, F: PairForce>(
             ));
         }
     };
+    if polish > 0.0 {
+        let a0 = match asm.take() {
+            Some(a) => a,
+            None => mob.assemble(&x)?,
+        };
+        let xn = euler_step(mob, &a0, model, &x, types, polish, opts.integrator)
+            .map_err(|e| format!("final step at strain {t:.6}: {e}"))?;
+        let (inter, all) = min_gaps(&xn, n_i);
+        if all < -opts.overlap_tolerance {
+            return Err(format!(
+                "final step at strain {t:.6}: overlap {:.3e} a beyond tolerance",
+                -all
+            ));
+        }
+        min_gap = min_gap.min(inter);
+        x = xn;
+        t += polish;
+        steps += 1;
+    }
     Ok(RunResult {
         outcome,
         steps,
@@ -487,6 +522,7 @@ pub fn run<M: Mobility, F: PairForce>(
         rejected_error: rej_e,
         strain: t,
         contact_strain,
+        min_gap,
         min_dt: if steps > 0 { min_dt } else { 0.0 },
         max_dt,
         wall_s: start.elapsed().as_secs_f64(),

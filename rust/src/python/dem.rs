@@ -16,7 +16,10 @@ use crate::HeteroaggError;
 
 fn get(d: &HashMap<String, f64>, key: &str) -> PyResult<f64> {
     d.get(key).copied().ok_or_else(|| {
-        to_py_err(HeteroaggError::invalid(key, "missing from the parameter dictionary"))
+        to_py_err(HeteroaggError::invalid(
+            key,
+            "missing from the parameter dictionary",
+        ))
     })
 }
 
@@ -48,7 +51,10 @@ fn build_model(
     };
     let max_steps = get(options, "max_steps")?;
     if !(max_steps.is_finite() && max_steps >= 1.0) {
-        return Err(to_py_err(HeteroaggError::invalid("max_steps", "must be >= 1")));
+        return Err(to_py_err(HeteroaggError::invalid(
+            "max_steps",
+            "must be >= 1",
+        )));
     }
     let dem = DemOptions {
         integrator,
@@ -80,7 +86,10 @@ fn build_model(
 fn to_vec3(a: &PyReadonlyArray2<f64>, name: &str) -> PyResult<Vec<[f64; 3]>> {
     let v = a.as_array();
     if v.ncols() != 3 {
-        return Err(to_py_err(HeteroaggError::invalid(name, "must have shape (n, 3)")));
+        return Err(to_py_err(HeteroaggError::invalid(
+            name,
+            "must have shape (n, 3)",
+        )));
     }
     Ok(v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
 }
@@ -92,6 +101,7 @@ fn output_dict<'py>(py: Python<'py>, o: EncounterOutput) -> PyResult<Bound<'py, 
     d.set_item("rejected", o.rejected)?;
     d.set_item("strain", o.strain)?;
     d.set_item("contact_strain", o.contact_strain)?;
+    d.set_item("min_gap", o.min_gap)?;
     d.set_item("min_dt", o.min_dt)?;
     d.set_item("max_dt", o.max_dt)?;
     d.set_item("wall_s", o.wall_s)?;
@@ -158,7 +168,10 @@ fn dem_two_sphere_nodes<'py>(
     threads: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     if xs.len() != ys.len() {
-        return Err(to_py_err(HeteroaggError::invalid("xs", "xs and ys must have equal length")));
+        return Err(to_py_err(HeteroaggError::invalid(
+            "xs",
+            "xs and ys must have equal length",
+        )));
     }
     let model = build_model(&params, &options, integrator, vec![psi_alpha, psi_beta])?;
     let nodes: Vec<(f64, f64)> = xs.iter().copied().zip(ys.iter().copied()).collect();
@@ -166,9 +179,15 @@ fn dem_two_sphere_nodes<'py>(
         .detach(|| model.two_sphere_nodes(&nodes, z0, threads))
         .map_err(to_py_err)?;
     let d = PyDict::new(py);
-    d.set_item("outcome", outs.iter().map(|o| o.outcome.as_str()).collect::<Vec<_>>())?;
+    d.set_item(
+        "outcome",
+        outs.iter().map(|o| o.outcome.as_str()).collect::<Vec<_>>(),
+    )?;
     d.set_item("steps", outs.iter().map(|o| o.steps).collect::<Vec<_>>())?;
-    d.set_item("rejected", outs.iter().map(|o| o.rejected).collect::<Vec<_>>())?;
+    d.set_item(
+        "rejected",
+        outs.iter().map(|o| o.rejected).collect::<Vec<_>>(),
+    )?;
     d.set_item("strain", outs.iter().map(|o| o.strain).collect::<Vec<_>>())?;
     d.set_item(
         "contact_strain",
@@ -176,12 +195,16 @@ fn dem_two_sphere_nodes<'py>(
     )?;
     d.set_item("wall_s", outs.iter().map(|o| o.wall_s).collect::<Vec<_>>())?;
     let fin = |f: fn(&EncounterOutput) -> f64| outs.iter().map(f).collect::<Vec<_>>();
+    d.set_item("min_gap", fin(|o| o.min_gap))?;
     d.set_item("min_dt", fin(|o| o.min_dt))?;
     d.set_item("max_dt", fin(|o| o.max_dt))?;
-    d.set_item("final_gap", fin(|o| {
-        let (a, b) = (o.positions_i[0], o.positions_j[0]);
-        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt() - 2.0
-    }))?;
+    d.set_item(
+        "final_gap",
+        fin(|o| {
+            let (a, b) = (o.positions_i[0], o.positions_j[0]);
+            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt() - 2.0
+        }),
+    )?;
     Ok(d)
 }
 
