@@ -178,13 +178,13 @@ pub(crate) fn pair_scalars_rows(s: f64, rows: usize) -> PairScalars {
     let mut se = [0.0f64; 11];
     for row in D_EVEN[..ne].iter().rev() {
         for f in 0..11 {
-            se[f] = se[f].mul_add(y, row[f]);
+            se[f] = se[f] * y + row[f];
         }
     }
     let mut so = [0.0f64; 11];
     for row in D_ODD[..no].iter().rev() {
         for f in 0..11 {
-            so[f] = so[f].mul_add(y, row[f]);
+            so[f] = so[f] * y + row[f];
         }
     }
     let mut out = [0.0f64; 22];
