@@ -5,7 +5,8 @@ discrete element method on Stokesian dynamics (FTS, exact two-sphere lubrication
 adhesive contact forces. All public functions take SI units unless their docstring says otherwise.
 """
 
+from heteroagg import hydro
 from heteroagg._core import HeteroaggError
 from heteroagg._core import __version__ as __version__
 
-__all__ = ["HeteroaggError", "__version__"]
+__all__ = ["HeteroaggError", "__version__", "hydro"]

@@ -215,13 +215,19 @@ pub fn pair_scalars(s: f64) -> PairScalars {
 
 /// [`pair_scalars`] with input checking: `InvalidInput` (field `s`) unless s is finite and > 2.
 pub fn try_pair_scalars(s: f64) -> Result<PairScalars> {
+    check_separation(s)?;
+    Ok(pair_scalars(s))
+}
+
+/// `InvalidInput` (field `s`) unless s = r/a is finite and > 2.
+pub fn check_separation(s: f64) -> Result<()> {
     if !s.is_finite() || s <= 2.0 {
         return Err(HeteroaggError::invalid(
             "s",
             format!("centre distance s = r/a must be finite and > 2, got {s}"),
         ));
     }
-    Ok(pair_scalars(s))
+    Ok(())
 }
 
 #[cfg(test)]
