@@ -2,6 +2,26 @@
 //!
 //! Scaling as in the reference tables: A by 6πμa, B and G by 4πμa², C and H by 8πμa³,
 //! M by (20/3)πμa³. `s = r/a`.
+//!
+//! Every scalar is evaluated from the uniformly valid form (reference §3), with ξ = s − 2 and
+//! x = 2/s:
+//!
+//!   F(s) = σ [ g1 B1(x) + g2 B2(x) + g3 B3(x) + Σ_{m ≡ parity, m ≤ 400} d_m x^m ],
+//!
+//! where B1..B3 sum the near-contact singularities (1/ξ, ln(1/ξ), ξ ln(1/ξ)) in closed form and the
+//! d_m (committed table [`coeffs`], generated from the recurrences in [`series`]) decay like m⁻³.
+//! Accuracy (reference §4): ≤ 5e-9 for s ≥ 2.05, ≤ 3e-6 at s = 2.01, ≤ 2e-5 absolute down to
+//! ξ = 1e-4. The sum is truncated where the rest of the table contributes < 1e-12 (absolute, in
+//! each sign-stripped scalar), so the result is smooth in s to that level.
+
+pub mod coeffs;
+pub mod series;
+
+use std::sync::OnceLock;
+
+use crate::error::{HeteroaggError, Result};
+use coeffs::{D_EVEN, D_ODD};
+use series::SCALARS;
 
 /// The 22 dimensionless resistance scalars of a pair of equal spheres at s = r/a.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -79,371 +99,136 @@ impl PairScalars {
     }
 }
 
-/// Reference values (two_sphere_series_values.csv), linear interpolation; replaced by the series.
-const TABLE: [(f64, [f64; 22]); 13] = [
-    (
-        2.001,
-        [
-            252.549916,
-            -251.904716,
-            2.14972719,
-            -1.42497989,
-            -1.48912279,
-            1.72627428,
-            1.05101508,
-            -0.149368272,
-            2.08594836,
-            0.318365701,
-            376.863885,
-            -377.137673,
-            0.722996858,
-            -0.761600155,
-            0.0991319364,
-            0.661846144,
-            151.650876,
-            150.787842,
-            1.71376076,
-            0.000493682526,
-            1.02462971,
-            -0.0717551825,
-        ],
-    ),
-    (
-        2.002,
-        [
-            127.39423,
-            -126.748973,
-            2.0343136,
-            -1.30948014,
-            -1.31681613,
-            1.55381674,
-            1.05039962,
-            -0.148648756,
-            1.94860858,
-            0.284037023,
-            189.131457,
-            -189.405176,
-            0.636855347,
-            -0.675416601,
-            0.0822208601,
-            0.592876638,
-            76.5581376,
-            75.695302,
-            1.63086376,
-            -0.0195407249,
-            1.02427192,
-            -0.0713061597,
-        ],
-    ),
-    (
-        2.005,
-        [
-            52.1888169,
-            -51.5433849,
-            1.88193108,
-            -1.15683929,
-            -1.09037063,
-            1.32691909,
-            1.04886279,
-            -0.146800348,
-            1.76875034,
-            0.239055105,
-            76.3262133,
-            -76.5997258,
-            0.523667907,
-            -0.562103247,
-            0.0603957167,
-            0.502142928,
-            31.436634,
-            30.574271,
-            1.52169288,
-            -0.045074562,
-            1.02338463,
-            -0.0701461373,
-        ],
-    ),
-    (
-        2.01,
-        [
-            27.0340079,
-            -26.3882857,
-            1.76696014,
-            -1.0414384,
-            -0.920977544,
-            1.15677417,
-            1.04677485,
-            -0.144195084,
-            1.63506444,
-            0.205550954,
-            38.5981439,
-            -38.8713128,
-            0.439029893,
-            -0.477256098,
-            0.0446078052,
-            0.434105344,
-            16.3462376,
-            15.4844716,
-            1.43973104,
-            -0.0631034904,
-            1.02219072,
-            -0.0685009453,
-        ],
-    ),
-    (
-        2.02,
-        [
-            14.3801619,
-            -13.7338603,
-            1.65254007,
-            -0.92616066,
-            -0.754612749,
-            0.988912181,
-            1.04342553,
-            -0.139818415,
-            1.50504186,
-            0.172791161,
-            19.6245113,
-            -19.8969939,
-            0.355963865,
-            -0.39377452,
-            0.0298963287,
-            0.366967419,
-            8.7581755,
-            7.89726591,
-            1.35881933,
-            -0.0792207231,
-            1.02030068,
-            -0.0657205597,
-        ],
-    ),
-    (
-        2.05,
-        [
-            6.67966109,
-            -6.03162708,
-            1.5031168,
-            -0.774182461,
-            -0.543189641,
-            0.773049746,
-            1.03622841,
-            -0.129597541,
-            1.34305915,
-            0.131261823,
-            8.09108123,
-            -8.36150195,
-            0.250597769,
-            -0.287183689,
-            0.0131996751,
-            0.280553995,
-            4.14806543,
-            3.28853044,
-            1.25504075,
-            -0.0956319397,
-            1.01634475,
-            -0.0591899833,
-        ],
-    ),
-    (
-        2.1,
-        [
-            4.03209888,
-            -3.38119873,
-            1.39300627,
-            -0.659875255,
-            -0.394506445,
-            0.617143919,
-            1.02830748,
-            -0.116829556,
-            1.23302793,
-            0.101739879,
-            4.14245545,
-            -4.40942598,
-            0.176820696,
-            -0.211438901,
-            0.00376785898,
-            0.218019499,
-            2.57280143,
-            1.71378925,
-            1.18112812,
-            -0.102260681,
-            1.01217811,
-            -0.0510440404,
-        ],
-    ),
-    (
-        2.2,
-        [
-            2.64104877,
-            -1.98449437,
-            1.28803765,
-            -0.546750953,
-            -0.261871659,
-            0.470734353,
-            1.01876447,
-            -0.0983002806,
-            1.13980695,
-            0.0742609994,
-            2.09086866,
-            -2.35089442,
-            0.111592061,
-            -0.142550253,
-            -0.00190435444,
-            0.159204693,
-            1.75869514,
-            0.897851624,
-            1.11444484,
-            -0.101652315,
-            1.00748227,
-            -0.0394730524,
-        ],
-    ),
-    (
-        2.5,
-        [
-            1.7226671,
-            -1.04975158,
-            1.16486469,
-            -0.401078913,
-            -0.124149048,
-            0.297030702,
-            1.00701564,
-            -0.0648467949,
-            1.05273781,
-            0.0417153947,
-            0.784088088,
-            -1.02307751,
-            0.0457144726,
-            -0.0677859696,
-            -0.00325291172,
-            0.0901032652,
-            1.25058565,
-            0.376042614,
-            1.0454097,
-            -0.0859622484,
-            1.00236341,
-            -0.0205041551,
-        ],
-    ),
-    (
-        3.0,
-        [
-            1.3684796,
-            -0.670175042,
-            1.09210175,
-            -0.297175858,
-            -0.0567464842,
-            0.185388141,
-            1.00195915,
-            -0.0371453527,
-            1.01798572,
-            0.021664665,
-            0.325938288,
-            -0.530278174,
-            0.0162044267,
-            -0.0289982522,
-            -0.00156235722,
-            0.0481558481,
-            1.08534939,
-            0.182264971,
-            1.01453981,
-            -0.0611896567,
-            1.00052004,
-            -0.00822854972,
-        ],
-    ),
-    (
-        4.0,
-        [
-            1.16947014,
-            -0.427211857,
-            1.04330302,
-            -0.204476858,
-            -0.02033142,
-            0.0981522764,
-            1.00029641,
-            -0.0156306964,
-            1.00422573,
-            0.0084580234,
-            0.11002754,
-            -0.25539183,
-            0.00356419014,
-            -0.00848550279,
-            -0.000331239755,
-            0.0197006136,
-            1.02060263,
-            0.0742487908,
-            1.00253634,
-            -0.0313561598,
-            1.00005024,
-            -0.00195304646,
-        ],
-    ),
-    (
-        6.0,
-        [
-            1.06743771,
-            -0.262715952,
-            1.01710948,
-            -0.129573065,
-            -0.00551671194,
-            0.0423985133,
-            1.00002332,
-            -0.00462974742,
-            1.000681,
-            0.00239246928,
-            0.0286313846,
-            -0.106916227,
-            0.000449061948,
-            -0.00159918844,
-            -3.1141742e-05,
-            0.00579457914,
-            1.00337754,
-            0.0224437923,
-            1.00021867,
-            -0.0105478297,
-            1.00000191,
-            -0.000257201218,
-        ],
-    ),
-    (
-        10.0,
-        [
-            1.02310076,
-            -0.152500257,
-            1.00581033,
-            -0.0759445003,
-            -0.00114722072,
-            0.0150878252,
-            1.00000103,
-            -0.00100000106,
-            1.00007954,
-            0.000505770666,
-            0.00581647367,
-            -0.03778156,
-            3.41663578e-05,
-            -0.000202557821,
-            -1.48585334e-06,
-            0.00125018307,
-            1.00039683,
-            0.00493922315,
-            1.00001008,
-            -0.00242002472,
-            1.00000003,
-            -1.99999994e-05,
-        ],
-    ),
-];
+/// Absolute bound on the dropped tail of the regular sums (per sign-stripped scalar).
+pub const TAIL_TOLERANCE: f64 = 1e-12;
 
-/// Exact scalars at s (linear interpolation of the reference values, clamped to the table).
-pub fn pair_scalars(s: f64) -> PairScalars {
-    let s = s.clamp(TABLE[0].0, TABLE[TABLE.len() - 1].0);
-    let i = TABLE
-        .iter()
-        .position(|r| r.0 >= s)
-        .unwrap_or(TABLE.len() - 1)
-        .max(1);
-    let (s0, a) = TABLE[i - 1];
-    let (s1, b) = TABLE[i];
-    let t = (s - s0) / (s1 - s0);
-    PairScalars::from_array(std::array::from_fn(|k| a[k] + t * (b[k] - a[k])))
+/// Truncation steps: the sums use the first `TRUNC_STEP·j` rows of `D_EVEN`/`D_ODD`.
+const TRUNC_STEP: usize = 4;
+
+/// `y_max[j]`: the largest y = x² for which the rows beyond `TRUNC_STEP·(j+1)` contribute less
+/// than `TAIL_TOLERANCE` to every scalar (bound Σ_{m>M} max_f |d_m| x^m).
+fn truncation_table() -> &'static [f64] {
+    static TABLE: OnceLock<Vec<f64>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let dmax = |row: &[f64; 11]| row.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let de: Vec<f64> = D_EVEN.iter().map(dmax).collect();
+        let dodd: Vec<f64> = D_ODD.iter().map(dmax).collect();
+        let rows = D_EVEN.len().max(D_ODD.len());
+        let tail = |n: usize, y: f64| -> f64 {
+            let x = y.sqrt();
+            let mut t = 0.0;
+            for (i, d) in de.iter().enumerate().skip(n) {
+                t += d * y.powi(i as i32);
+            }
+            for (i, d) in dodd.iter().enumerate().skip(n) {
+                t += d * x * y.powi(i as i32);
+            }
+            t
+        };
+        let mut out = Vec::new();
+        let mut n = TRUNC_STEP;
+        while n < rows {
+            // Bisection for the y at which the tail bound reaches the tolerance (tail ↑ in y).
+            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            for _ in 0..100 {
+                let mid = 0.5 * (lo + hi);
+                if tail(n, mid) < TAIL_TOLERANCE {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            out.push(lo);
+            n += TRUNC_STEP;
+        }
+        out
+    })
 }
+
+/// Number of table rows used at y = x² (all rows near contact).
+#[inline]
+fn rows_needed(y: f64) -> usize {
+    let t = truncation_table();
+    match t.iter().position(|&ymax| y <= ymax) {
+        Some(j) => TRUNC_STEP * (j + 1),
+        None => D_EVEN.len().max(D_ODD.len()),
+    }
+}
+
+/// Evaluate the uniform form with the first `rows` rows of the tables (`rows` ≥ all: full sum).
+pub(crate) fn pair_scalars_rows(s: f64, rows: usize) -> PairScalars {
+    let xi = s - 2.0;
+    let x = 2.0 / s;
+    let y = x * x;
+    // 1 − x² = ξ(4+ξ)/(2+ξ)², and ln(1 − x²) from ξ directly (no cancellation near contact).
+    let one_m_y = xi * (4.0 + xi) / ((2.0 + xi) * (2.0 + xi));
+    let ln_1my = if y < 0.5 {
+        (-y).ln_1p()
+    } else {
+        (xi * (4.0 + xi)).ln() - 2.0 * (2.0 + xi).ln()
+    };
+    // ln((1+x)/(1−x)) = ln((4+ξ)/ξ).
+    let ln_odd = (4.0 / xi).ln_1p();
+    let even_b = [1.0 / one_m_y, -ln_1my, -one_m_y * ln_1my];
+    let odd_b = [x / one_m_y, ln_odd, one_m_y * ln_odd];
+
+    // Horner in y from the highest row down, 11 lanes at once.
+    let ne = rows.min(D_EVEN.len());
+    let no = rows.min(D_ODD.len());
+    let mut se = [0.0f64; 11];
+    for row in D_EVEN[..ne].iter().rev() {
+        for f in 0..11 {
+            se[f] = se[f] * y + row[f];
+        }
+    }
+    let mut so = [0.0f64; 11];
+    for row in D_ODD[..no].iter().rev() {
+        for f in 0..11 {
+            so[f] = so[f] * y + row[f];
+        }
+    }
+    let mut out = [0.0f64; 22];
+    for (o, def) in out.iter_mut().zip(SCALARS.iter()) {
+        let (b, reg) = if def.odd {
+            (&odd_b, x * so[def.family])
+        } else {
+            (&even_b, se[def.family])
+        };
+        *o = def.sigma * (def.g[0] * b[0] + def.g[1] * b[1] + def.g[2] * b[2] + reg);
+    }
+    PairScalars::from_array(out)
+}
+
+/// The 22 exact resistance scalars of two equal spheres at s = r/a > 2 (SPEC §2; reference
+/// `two_sphere_series.md` §3), scaled as in the module docs.
+///
+/// `s ≤ 2` is not allowed (the caller clamps to s_eff = 2 + max(s − 2, δ/a)); this is only
+/// checked by a `debug_assert`. See [`try_pair_scalars`] for a checked version.
+pub fn pair_scalars(s: f64) -> PairScalars {
+    debug_assert!(
+        s > 2.0 && s.is_finite(),
+        "pair_scalars: need finite s > 2, got {s}"
+    );
+    let x = 2.0 / s;
+    pair_scalars_rows(s, rows_needed(x * x))
+}
+
+/// [`pair_scalars`] with input checking: `InvalidInput` (field `s`) unless s is finite and > 2.
+pub fn try_pair_scalars(s: f64) -> Result<PairScalars> {
+    check_separation(s)?;
+    Ok(pair_scalars(s))
+}
+
+/// `InvalidInput` (field `s`) unless s = r/a is finite and > 2.
+pub fn check_separation(s: f64) -> Result<()> {
+    if !s.is_finite() || s <= 2.0 {
+        return Err(HeteroaggError::invalid(
+            "s",
+            format!("centre distance s = r/a must be finite and > 2, got {s}"),
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;
