@@ -36,7 +36,7 @@ pub const TAPER_END: f64 = 8.0;
 /// Difference scalars are tabulated on [TABLE_START, TAPER_END].
 pub const TABLE_START: f64 = 2.5;
 /// Spacing of the difference-scalar table (radii).
-pub const TABLE_STEP: f64 = 0.01;
+pub const TABLE_STEP: f64 = 0.005;
 
 /// The exact two-sphere scalars used by the solver (`two_sphere::pair_scalars`).
 #[inline]

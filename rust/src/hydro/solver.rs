@@ -1222,9 +1222,9 @@ mod tests {
         ];
         for (s, g, h, a, b) in rows {
             let (ga, ha, aa, ba) = relative_motion(s);
-            // 5 significant digits printed: one unit in the last printed place (half for the
-            // rounding, half for the reference's interpolated scalars).
-            let tol = |v: f64| 10f64.powf(v.abs().log10().floor() - 4.0);
+            // Printed to 5 decimals: one unit in the last place (half for the rounding, half for
+            // the reference's interpolated scalars).
+            let tol = |_: f64| 1e-5;
             assert!((ga - g).abs() <= tol(g), "G({s}) = {ga} vs {g}");
             assert!((ha - h).abs() <= tol(h), "H({s}) = {ha} vs {h}");
             assert!((aa - a).abs() <= tol(a), "A({s}) = {aa} vs {a}");
