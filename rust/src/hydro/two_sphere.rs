@@ -178,13 +178,13 @@ pub(crate) fn pair_scalars_rows(s: f64, rows: usize) -> PairScalars {
     let mut se = [0.0f64; 11];
     for row in D_EVEN[..ne].iter().rev() {
         for f in 0..11 {
-            se[f] = se[f].mul_add(y, row[f]);
+            se[f] = se[f] * y + row[f];
         }
     }
     let mut so = [0.0f64; 11];
     for row in D_ODD[..no].iter().rev() {
         for f in 0..11 {
-            so[f] = so[f].mul_add(y, row[f]);
+            so[f] = so[f] * y + row[f];
         }
     }
     let mut out = [0.0f64; 22];
@@ -215,13 +215,19 @@ pub fn pair_scalars(s: f64) -> PairScalars {
 
 /// [`pair_scalars`] with input checking: `InvalidInput` (field `s`) unless s is finite and > 2.
 pub fn try_pair_scalars(s: f64) -> Result<PairScalars> {
+    check_separation(s)?;
+    Ok(pair_scalars(s))
+}
+
+/// `InvalidInput` (field `s`) unless s = r/a is finite and > 2.
+pub fn check_separation(s: f64) -> Result<()> {
     if !s.is_finite() || s <= 2.0 {
         return Err(HeteroaggError::invalid(
             "s",
             format!("centre distance s = r/a must be finite and > 2, got {s}"),
         ));
     }
-    Ok(pair_scalars(s))
+    Ok(())
 }
 
 #[cfg(test)]
