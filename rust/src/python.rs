@@ -51,7 +51,7 @@ fn py_pair_scalars<'py>(py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Boun
         two_sphere::check_separation(v).map_err(to_py_err)?;
     }
     let cols = py.detach(|| {
-        let mut cols = vec![Vec::with_capacity(sv.len()); 22];
+        let mut cols: Vec<Vec<f64>> = (0..22).map(|_| Vec::with_capacity(sv.len())).collect();
         for &v in &sv {
             for (c, val) in cols.iter_mut().zip(two_sphere::pair_scalars(v).to_array()) {
                 c.push(val);

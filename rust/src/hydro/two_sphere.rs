@@ -145,6 +145,62 @@ fn truncation_table() -> &'static [f64] {
     })
 }
 
+/// Row i: lanes 0..11 = d_(2i) of the even scalars, lanes 11..22 = d_(2i+1) of the odd ones
+/// (zero beyond the table), lanes 22, 23 = 0 (padding to whole SIMD vectors).
+fn lane_table() -> &'static [[f64; 24]] {
+    static TABLE: OnceLock<Vec<[f64; 24]>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let rows = D_EVEN.len().max(D_ODD.len());
+        (0..rows)
+            .map(|i| {
+                let mut r = [0.0; 24];
+                if let Some(e) = D_EVEN.get(i) {
+                    r[..11].copy_from_slice(e);
+                }
+                if let Some(o) = D_ODD.get(i) {
+                    r[11..22].copy_from_slice(o);
+                }
+                r
+            })
+            .collect()
+    })
+}
+
+/// Σ_i rows[i] y^i lane by lane, from the highest row down (Horner).
+#[inline(always)]
+fn horner_kernel<const FMA: bool>(rows: &[[f64; 24]], y: f64) -> [f64; 24] {
+    let mut acc = [0.0f64; 24];
+    for row in rows.iter().rev() {
+        for f in 0..24 {
+            acc[f] = if FMA {
+                acc[f].mul_add(y, row[f])
+            } else {
+                acc[f] * y + row[f]
+            };
+        }
+    }
+    acc
+}
+
+/// AVX2 + FMA build of the kernel; only called after the CPU features were detected.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn horner_avx2_fma(rows: &[[f64; 24]], y: f64) -> [f64; 24] {
+    horner_kernel::<true>(rows, y)
+}
+
+fn horner(rows: &[[f64; 24]], y: f64) -> [f64; 24] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the required target features are present on this CPU.
+            return unsafe { horner_avx2_fma(rows, y) };
+        }
+    }
+    horner_kernel::<false>(rows, y)
+}
+
 /// Number of table rows used at y = x² (all rows near contact).
 #[inline]
 fn rows_needed(y: f64) -> usize {
@@ -172,21 +228,10 @@ pub(crate) fn pair_scalars_rows(s: f64, rows: usize) -> PairScalars {
     let even_b = [1.0 / one_m_y, -ln_1my, -one_m_y * ln_1my];
     let odd_b = [x / one_m_y, ln_odd, one_m_y * ln_odd];
 
-    // Horner in y from the highest row down, 11 lanes at once.
-    let ne = rows.min(D_EVEN.len());
-    let no = rows.min(D_ODD.len());
-    let mut se = [0.0f64; 11];
-    for row in D_EVEN[..ne].iter().rev() {
-        for f in 0..11 {
-            se[f] = se[f] * y + row[f];
-        }
-    }
-    let mut so = [0.0f64; 11];
-    for row in D_ODD[..no].iter().rev() {
-        for f in 0..11 {
-            so[f] = so[f] * y + row[f];
-        }
-    }
+    // Horner in y from the highest row down, all 22 scalars at once.
+    let table = lane_table();
+    let acc = horner(&table[..rows.min(table.len())], y);
+    let (se, so) = (&acc[..11], &acc[11..22]);
     let mut out = [0.0f64; 22];
     for (o, def) in out.iter_mut().zip(SCALARS.iter()) {
         let (b, reg) = if def.odd {

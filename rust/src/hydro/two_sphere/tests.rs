@@ -389,6 +389,21 @@ fn truncation_is_continuous() {
 }
 
 #[test]
+fn simd_kernel_matches_plain_kernel() {
+    let table = lane_table();
+    for y in [0.1, 0.5, 0.9, 0.999] {
+        let a = horner(table, y);
+        let b = horner_kernel::<false>(table, y);
+        for f in 0..24 {
+            assert!(
+                (a[f] - b[f]).abs() <= 1e-14 * b[f].abs().max(1.0),
+                "lane {f}, y = {y}"
+            );
+        }
+    }
+}
+
+#[test]
 fn uses_all_terms_near_contact() {
     assert_eq!(rows_needed((2.0f64 / 2.05).powi(2)), coeffs::D_EVEN.len());
     assert!(rows_needed((2.0f64 / 6.0).powi(2)) < 40);
@@ -423,8 +438,9 @@ fn timing_pair_scalars() {
         med.sort_by(|a, b| a.partial_cmp(b).unwrap());
         let x = 2.0 / s;
         println!(
-            "s = {s}: {:.0} ns/call (median of 7), {} rows",
+            "s = {s}: {:.0} ns/call median of 7 ({:.0} min), {} rows",
             med[3],
+            med[0],
             rows_needed(x * x)
         );
     }
