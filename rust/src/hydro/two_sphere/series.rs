@@ -99,42 +99,73 @@ enum Family {
     Xc,
 }
 
-/// Triangular storage of one array X_{npq}: level k = p + q holds n = n_min ..= K − k + 2
-/// and p = 0 ..= k.
+/// Storage of one array X_{npq} (levels k = p + q ≤ K, n ≤ K − k + 2), arranged in blocks of
+/// fixed (q, t = n + p) that are contiguous in n: every m-sum of the recurrences reads a
+/// contiguous run X_{m, t−m, q} (m = n_min ..= t). Blocks exist for q + t ≤ K + 2.
 struct Tri {
     n_min: usize,
+    /// Row stride of `offsets` (t index).
+    stride: usize,
+    /// Start of block (q, t) at `offsets[q * stride + t]`, entry n at `+ (n − n_min)`.
     offsets: Vec<usize>,
     data: Vec<f64>,
 }
 
 impl Tri {
     fn new(k_max: usize, n_min: usize) -> Self {
-        let mut offsets = Vec::with_capacity(k_max + 2);
+        let stride = k_max + 3;
+        let mut offsets = vec![usize::MAX; (k_max + 1) * stride];
         let mut off = 0;
-        for k in 0..=k_max {
-            offsets.push(off);
-            off += Self::n_count(k_max, n_min, k) * (k + 1);
+        for q in 0..=k_max {
+            for t in n_min..=(k_max + 2 - q) {
+                offsets[q * stride + t] = off;
+                off += t + 1 - n_min;
+            }
         }
-        offsets.push(off);
         Self {
             n_min,
+            stride,
             offsets,
             data: vec![0.0; off],
         }
     }
 
-    fn n_count(k_max: usize, n_min: usize, k: usize) -> usize {
-        (k_max + 3).saturating_sub(k + n_min)
+    /// The contiguous run X_{m, t−m, q} for m = n_min ..= t.
+    #[inline(always)]
+    fn block(&self, q: usize, t: usize) -> &[f64] {
+        let o = self.offsets[q * self.stride + t];
+        &self.data[o..o + t + 1 - self.n_min]
+    }
+
+    /// Position of X_{n,p,q}: block (q, n + p), entry n.
+    #[inline(always)]
+    fn index(&self, n: usize, p: usize, q: usize) -> usize {
+        self.offsets[q * self.stride + n + p] + (n - self.n_min)
+    }
+
+    fn get(&self, n: usize, p: usize, q: usize) -> f64 {
+        self.data[self.index(n, p, q)]
     }
 }
 
-/// Read X_{n,p,q} from the lower levels (`data` holds levels < current). Zero outside the range.
+/// Σ_j c[j] x[j] over the common length, in a fixed order (four partial sums).
 #[inline(always)]
-fn get(data: &[f64], offsets: &[usize], n_min: usize, n: usize, p: usize, q: usize) -> f64 {
-    let k = p + q;
-    let i = offsets[k] + (n - n_min) * (k + 1) + p;
-    debug_assert!(i < offsets[k + 1]);
-    data[i]
+fn dot(c: &[f64], x: &[f64]) -> f64 {
+    let n = c.len().min(x.len());
+    let (c, x) = (&c[..n], &x[..n]);
+    let mut acc = [0.0f64; 4];
+    let mut cc = c.chunks_exact(4);
+    let mut xc = x.chunks_exact(4);
+    for (a, b) in (&mut cc).zip(&mut xc) {
+        for j in 0..4 {
+            acc[j] += a[j] * b[j];
+        }
+    }
+    let mut tail = 0.0;
+    for (a, b) in cc.remainder().iter().zip(xc.remainder()) {
+        tail += a * b;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// Binomial coefficients C(a, b) for a ≤ a_max, as f64 (Pascal's triangle).
@@ -260,14 +291,13 @@ impl Coef {
 /// Run one family's recurrences to level `k_max`; returns (P, V, Q) arrays.
 fn run_family(fam: Family, k_max: usize, binom: &Binom) -> (Tri, Tri, Tri) {
     let n_min = if fam == Family::Zm { 2 } else { 1 };
-    let m_min = n_min;
     let has_pv = fam != Family::Xc;
     let has_q = !matches!(fam, Family::Xa { .. });
     let coef = Coef::new(fam, k_max, binom);
     let mut tp = Tri::new(k_max, n_min);
     let mut tv = Tri::new(k_max, n_min);
     let mut tq = Tri::new(k_max, n_min);
-    // Level 0 (p = q = 0): initial conditions; entry index of n is (n − n_min).
+    // Level 0 (p = q = 0): initial conditions.
     let (p0, q0) = match fam {
         Family::Xa { n0 } => (Some(n0), None),
         Family::Ya { p_init, q_init } => (
@@ -278,71 +308,73 @@ fn run_family(fam: Family, k_max: usize, binom: &Binom) -> (Tri, Tri, Tri) {
         Family::Xc => (None, Some(1)),
     };
     if let Some(n) = p0 {
-        tp.data[n - n_min] = 1.0;
-        tv.data[n - n_min] = 1.0;
+        let i = tp.index(n, 0, 0);
+        tp.data[i] = 1.0;
+        tv.data[i] = 1.0;
     }
     if let Some(n) = q0 {
-        tq.data[n - n_min] = 1.0;
+        let i = tq.index(n, 0, 0);
+        tq.data[i] = 1.0;
     }
-    let offsets = tp.offsets.clone();
     let w = coef.w;
     for k in 1..=k_max {
-        let (lo, hi) = (offsets[k], offsets[k + 1]);
-        let (p_low, p_rest) = tp.data.split_at_mut(lo);
-        let (v_low, v_rest) = tv.data.split_at_mut(lo);
-        let (q_low, q_rest) = tq.data.split_at_mut(lo);
-        let (p_low, v_low, q_low) = (&*p_low, &*v_low, &*q_low);
-        let p_cur = &mut p_rest[..hi - lo];
-        let v_cur = &mut v_rest[..hi - lo];
-        let q_cur = &mut q_rest[..hi - lo];
-        let get_p = |n, p, q| get(p_low, &offsets, n_min, n, p, q);
-        let get_v = |n, p, q| get(v_low, &offsets, n_min, n, p, q);
-        let get_q = |n, p, q| get(q_low, &offsets, n_min, n, p, q);
-        p_cur
-            .par_chunks_mut(k + 1)
-            .zip(v_cur.par_chunks_mut(k + 1))
-            .zip(q_cur.par_chunks_mut(k + 1))
-            .enumerate()
-            .for_each(|(ni, ((prow, vrow), qrow))| {
-                let n = ni + n_min;
-                // Every term needs p ≥ n − 1 (P) or p ≥ n (Q): rows with smaller p stay zero.
+        let n_hi = k_max + 2 - k;
+        // Entries of level k depend only on lower levels: compute them in parallel over n, then
+        // store. Each m-sum is a dot product of a coefficient row with a contiguous block.
+        let rows: Vec<Vec<[f64; 3]>> = (n_min..=n_hi)
+            .into_par_iter()
+            .map(|n| {
+                let mut row = Vec::new();
+                // Every term needs p ≥ n − 1 (P) or p ≥ n (Q): smaller p stay zero.
                 for p in (n - 1)..=k {
                     let q = k - p;
-                    let mut sp = 0.0;
-                    let mut sv = 0.0;
-                    let mut sq = 0.0;
-                    for m in m_min..=q {
-                        let i = n * w + m;
-                        if has_pv {
-                            // p − n + 1 ≥ 0 holds here.
-                            let p1 = p + 1 - n;
-                            sp += coef.a[i] * get_p(m, q - m, p1);
-                            if q >= m + 2 {
-                                sp += coef.g[i] * get_v(m, q - m - 2, p1);
-                            }
-                            if has_q && q > m {
-                                sp += coef.d[i] * get_q(m, q - m - 1, p1);
-                            }
-                            if p > n {
-                                let pm = get_p(m, q - m, p - n - 1);
-                                sp += coef.b[i] * pm;
-                                sv += coef.v[i] * pm;
-                            }
+                    if q < n_min {
+                        // Empty m-sums (m ≥ n_min > q).
+                        row.push([0.0; 3]);
+                        continue;
+                    }
+                    // Coefficient rows over m = n_min ..= q.
+                    let lo = n * w + n_min;
+                    let hi = n * w + q + 1;
+                    let (mut sp, mut sv, mut sq) = (0.0, 0.0, 0.0);
+                    if has_pv {
+                        let p1 = p + 1 - n;
+                        sp += dot(&coef.a[lo..hi], tp.block(p1, q));
+                        if q >= n_min + 2 {
+                            sp += dot(&coef.g[lo..hi], tv.block(p1, q - 2));
                         }
-                        if has_q && p >= n {
-                            if q > m {
-                                sq += coef.qq[i] * get_q(m, q - m - 1, p - n);
-                            }
-                            if has_pv {
-                                sq += coef.qp[i] * get_p(m, q - m, p - n);
-                            }
+                        if has_q && q > n_min {
+                            sp += dot(&coef.d[lo..hi], tq.block(p1, q - 1));
+                        }
+                        if p > n {
+                            let blk = tp.block(p - n - 1, q);
+                            sp += dot(&coef.b[lo..hi], blk);
+                            sv = dot(&coef.v[lo..hi], blk);
                         }
                     }
-                    prow[p] = sp;
-                    vrow[p] = sp + sv;
-                    qrow[p] = sq;
+                    if has_q && p >= n {
+                        if q > n_min {
+                            sq += dot(&coef.qq[lo..hi], tq.block(p - n, q - 1));
+                        }
+                        if has_pv {
+                            sq += dot(&coef.qp[lo..hi], tp.block(p - n, q));
+                        }
+                    }
+                    row.push([sp, sp + sv, sq]);
                 }
-            });
+                row
+            })
+            .collect();
+        for (ni, row) in rows.into_iter().enumerate() {
+            let n = ni + n_min;
+            for (j, [vp, vv, vq]) in row.into_iter().enumerate() {
+                let p = n - 1 + j;
+                let i = tp.index(n, p, k - p);
+                tp.data[i] = vp;
+                tv.data[i] = vv;
+                tq.data[i] = vq;
+            }
+        }
     }
     (tp, tv, tq)
 }
@@ -350,11 +382,7 @@ fn run_family(fam: Family, k_max: usize, binom: &Binom) -> (Tri, Tri, Tri) {
 /// Level sums Σ_{p+q=k} X_{n,p,q}, k = 0..=K.
 fn level_sums(t: &Tri, k_max: usize, n: usize) -> Vec<f64> {
     (0..=k_max)
-        .map(|k| {
-            (0..=k)
-                .map(|p| get(&t.data, &t.offsets, t.n_min, n, p, k - p))
-                .sum()
-        })
+        .map(|k| (0..=k).map(|p| t.get(n, p, k - p)).sum())
         .collect()
 }
 
