@@ -85,3 +85,59 @@ def test_rejects_bad_array_entry():
         hydro.pair_scalars(np.array([2.5, 2.0, 3.0]))
     with pytest.raises(ValueError, match="s"):
         hydro.pair_scalars(np.array([2.5, np.nan]))
+
+
+def _exact_xa_sums(k_max):
+    """S^XA_k and S^XG_k (k <= k_max) from the axisymmetric recurrences in exact rationals.
+
+    Independent of the engine: reference two_sphere_series.md §1a, §1e (λ = 1).
+    """
+    from fractions import Fraction as Fr
+    from math import comb
+
+    P = {(1, 0, 0): Fr(1)}
+    V = {(1, 0, 0): Fr(1)}
+    for k in range(1, k_max + 1):
+        for n in range(1, k_max - k + 3):
+            for p in range(n - 1, k + 1):
+                q = k - p
+                sp = Fr(0)
+                sv = Fr(0)
+                for m in range(1, q + 1):
+                    c = comb(n + m, n)
+                    alpha = Fr(n * (2 * n + 1) * (2 * n * m - n - m + 2),
+                               2 * (n + 1) * (2 * m - 1) * (n + m))  # fmt: skip
+                    beta = Fr(n * (2 * n - 1), 2 * (n + 1))
+                    gamma = Fr(n * (4 * n * n - 1), 2 * (n + 1) * (2 * m + 1))
+                    pm = P.get((m, q - m, p - n - 1), 0)
+                    term = alpha * P.get((m, q - m, p - n + 1), 0) - beta * pm
+                    term -= gamma * V.get((m, q - m - 2, p - n + 1), 0)
+                    sp += c * term
+                    sv += c * pm
+                if sp:
+                    P[(n, p, q)] = sp
+                v = sp - Fr(2 * n, (n + 1) * (2 * n + 3)) * sv
+                if v:
+                    V[(n, p, q)] = v
+    s_xa = [sum(P.get((1, k - q, q), 0) for q in range(k + 1)) for k in range(k_max + 1)]
+    s_xg = [Fr(3, 4) * sum(P.get((2, k - q, q), 0) for q in range(k + 1))
+            for k in range(k_max + 1)]  # fmt: skip
+    return s_xa, s_xg
+
+
+def test_exact_rational_far_field_series():
+    # Direct far-field series (§2) from exact S_k: X11A = Σ_even S^XA_k s^-k, X12A = -Σ_odd,
+    # X11G = Σ_odd S^XG_k s^-k, X12G = -Σ_even. Truncation at k = 36 leaves < 1e-15 at s >= 6.
+    s_xa, s_xg = _exact_xa_sums(36)
+    assert [float(v) for v in s_xa[:6]] == [1, 1.5, 2.25, 2.375, 93 / 16, 387 / 32]
+    assert float(s_xg[2]) == 3.75
+    for s in (6.0, 10.0):
+
+        def series(coef, parity, s=s):
+            return sum(float(c) * s**-k for k, c in enumerate(coef) if k % 2 == parity)
+
+        out = hydro.pair_scalars(s)
+        assert math.isclose(out["X11A"], series(s_xa, 0), rel_tol=1e-12)
+        assert math.isclose(out["X12A"], -series(s_xa, 1), rel_tol=1e-12)
+        assert math.isclose(out["X11G"], series(s_xg, 1), rel_tol=1e-12)
+        assert math.isclose(out["X12G"], -series(s_xg, 0), rel_tol=1e-12)
