@@ -6,6 +6,8 @@ use pyo3::prelude::*;
 
 use crate::HeteroaggError;
 
+mod mc_bindings;
+
 mod exceptions {
     use pyo3::create_exception;
     use pyo3::exceptions::PyException;
@@ -31,5 +33,6 @@ pub(crate) fn to_py_err(e: HeteroaggError) -> PyErr {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("HeteroaggError", m.py().get_type::<PyHeteroaggError>())?;
+    mc_bindings::register(m)?;
     Ok(())
 }
