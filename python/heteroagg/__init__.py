@@ -7,5 +7,15 @@ adhesive contact forces. All public functions take SI units unless their docstri
 
 from heteroagg._core import HeteroaggError
 from heteroagg._core import __version__ as __version__
+from heteroagg.io import read_results
+from heteroagg.simulation import Simulation, SimulationConfig, SimulationResult, run_realizations
 
-__all__ = ["HeteroaggError", "__version__"]
+__all__ = [
+    "HeteroaggError",
+    "Simulation",
+    "SimulationConfig",
+    "SimulationResult",
+    "__version__",
+    "read_results",
+    "run_realizations",
+]

@@ -1017,12 +1017,13 @@ fn check_model(config: &McConfig, model: &dyn EncounterModel) -> Result<()> {
 
 /// Run one realization per seed, in parallel on a rayon pool of `threads` threads (all cores if
 /// None); each realization is sequential, so the results do not depend on the thread count.
+/// Returns the tables and the final status of each realization, in the order of `seeds`.
 pub fn run_realizations(
     config: &McConfig,
     seeds: &[u64],
     threads: Option<usize>,
     model: Arc<dyn EncounterModel>,
-) -> Result<Vec<McTables>> {
+) -> Result<Vec<(McTables, Status)>> {
     config.validate()?;
     if threads == Some(0) {
         return Err(HeteroaggError::invalid("threads", "must be ≥ 1"));
@@ -1043,8 +1044,8 @@ pub fn run_realizations(
                     ..config.clone()
                 };
                 let mut e = Engine::new(cfg, model.clone())?;
-                e.run_to_end()?;
-                Ok(e.into_tables())
+                let status = e.run_to_end()?;
+                Ok((e.into_tables(), status))
             })
             .collect()
     })

@@ -219,7 +219,14 @@ fn mc_run_realizations<'py>(
     let results = py
         .detach(|| mc::run_realizations(&c, &seeds, threads, model))
         .map_err(to_py_err)?;
-    results.iter().map(|t| tables_to_dict(py, t)).collect()
+    results
+        .iter()
+        .map(|(t, s)| {
+            let d = tables_to_dict(py, t)?;
+            d.set_item("stop_reason", status_str(*s))?;
+            Ok(d)
+        })
+        .collect()
 }
 
 pub(super) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

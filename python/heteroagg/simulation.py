@@ -1,0 +1,416 @@
+"""Monte Carlo population simulation (SPEC §6–§8): configuration, chunked runs with progress,
+checkpoints and resume, results as polars DataFrames, parallel realizations.
+
+Units: the public API is SI (radius in m, shear rate in 1/s, times in s, volumes in m³). The
+particle coordinates and the cluster radii (``r_outer``, ``r_g``) in the snapshot tables, and the
+offsets in the events table, are in units of the primary radius a, as SPEC §4 sets up the
+encounters.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+import polars as pl
+
+from heteroagg import _core
+
+__all__ = [
+    "ENCOUNTER_MODELS",
+    "OUTCOMES",
+    "SimulationConfig",
+    "Simulation",
+    "SimulationResult",
+    "run_realizations",
+]
+
+log = logging.getLogger(__name__)
+
+#: Encounter models known to the engine.
+ENCOUNTER_MODELS = ("sd-dem", "ballistic")
+#: Outcome labels of the events table, by engine code 0, 1, 2.
+OUTCOMES = ("aggregated", "missed", "timeout")
+#: Engine sentinel for "no product aggregate".
+_NO_ID = np.iinfo(np.uint64).max
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
+
+
+def _is_real(v: Any) -> bool:
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(
+        v, (bool, np.bool_)
+    )
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    """Configuration of a Monte Carlo realization (SPEC §6), validated on construction.
+
+    Parameters
+    ----------
+    x_a : fraction of A (majority, cationic) primaries, 0 ≤ x_a ≤ 1; n_A = round(x_a N0).
+    n_particles : initial number of primary particles N0 (≥ 2).
+    volume_fraction : solid volume fraction φ (0 < φ < 1); ΔV = N0 (4/3)πa³/φ.
+    zeta : encounter cross-section factor ζ of eq 1 (> 0).
+    seed : seed of the realization (int ≥ 0); the run is a pure function of (seed, config).
+    strain_end : stop when the next encounter would fall beyond this strain γ̇t (> 0).
+    max_encounters : stop after this many encounters (None: no limit).
+    wall_time_limit : wall-clock limit of one run session in seconds (None: no limit); the run
+        writes a checkpoint and can be resumed.
+    sample_every : time-series sampling interval in encounters (≥ 1).
+    snapshot_every : cluster snapshot interval in encounters (≥ 1).
+    encounter_model : "sd-dem" (Stokesian-dynamics DEM) or "ballistic" (validation: every
+        encounter aggregates, R = a P^{1/3}).
+    restructure_strain : strain γ̇Δt integrated after first contact (SPEC §4, ≥ 0).
+    max_encounter_strain : strain limit of one encounter (SPEC §4, > 0).
+    checkpoint_every : seconds of wall time between periodic checkpoints (> 0).
+    """
+
+    x_a: float = 0.5
+    n_particles: int = 200
+    volume_fraction: float = 1e-4
+    zeta: float = 1.2
+    seed: int = 0
+    strain_end: float = 2e4
+    max_encounters: int | None = None
+    wall_time_limit: float | None = None
+    sample_every: int = 10
+    snapshot_every: int = 100
+    encounter_model: str = "sd-dem"
+    restructure_strain: float = 10.0
+    max_encounter_strain: float = 500.0
+    checkpoint_every: float = 60.0
+
+    def __post_init__(self) -> None:
+        def real(name: str, lo: float | None = None, hi: float | None = None,
+                 lo_open: bool = True, hi_open: bool = False) -> None:
+            v = getattr(self, name)
+            if not _is_real(v) or not math.isfinite(float(v)):
+                raise ValueError(f"{name}: must be a finite number, got {v!r}")
+            v = float(v)
+            if lo is not None and (v < lo or (lo_open and v == lo)):
+                raise ValueError(f"{name}: must be {'>' if lo_open else '≥'} {lo}, got {v}")
+            if hi is not None and (v > hi or (hi_open and v == hi)):
+                raise ValueError(f"{name}: must be {'<' if hi_open else '≤'} {hi}, got {v}")
+            object.__setattr__(self, name, v)
+
+        def integer(name: str, lo: int, optional: bool = False) -> None:
+            v = getattr(self, name)
+            if optional and v is None:
+                return
+            if not _is_int(v) or v < lo:
+                raise ValueError(f"{name}: must be an integer ≥ {lo}, got {v!r}")
+            object.__setattr__(self, name, int(v))
+
+        real("x_a", 0.0, 1.0, lo_open=False)
+        integer("n_particles", 2)
+        real("volume_fraction", 0.0, 1.0, hi_open=True)
+        real("zeta", 0.0)
+        integer("seed", 0)
+        if self.seed >= 2**64:
+            raise ValueError(f"seed: must be < 2**64, got {self.seed}")
+        real("strain_end", 0.0)
+        integer("max_encounters", 1, optional=True)
+        if self.wall_time_limit is not None:
+            real("wall_time_limit", 0.0)
+        integer("sample_every", 1)
+        integer("snapshot_every", 1)
+        if self.encounter_model not in ENCOUNTER_MODELS:
+            raise ValueError(
+                f"encounter_model: must be one of {ENCOUNTER_MODELS}, got {self.encounter_model!r}"
+            )
+        real("restructure_strain", 0.0, lo_open=False)
+        real("max_encounter_strain", 0.0)
+        real("checkpoint_every", 0.0)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict of the fields (JSON-serialisable)."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> SimulationConfig:
+        """Inverse of :meth:`to_dict`; unknown keys raise ValueError."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(d) - names
+        if unknown:
+            raise ValueError(f"config: unknown fields {sorted(unknown)}")
+        return cls(**d)
+
+    def replace(self, **changes: Any) -> SimulationConfig:
+        """Copy with some fields changed (validated)."""
+        return dataclasses.replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class _FallbackParams:
+    """Minimal physical parameters used when ``heteroagg.config.PhysicalParams`` is absent:
+    radius a (m) and shear rate γ̇ (1/s), Table 1 defaults."""
+
+    radius: float = 500e-9
+    shear_rate: float = 10.0
+
+    def to_dict(self) -> dict[str, float]:
+        return dataclasses.asdict(self)
+
+
+def _default_params() -> Any:
+    try:
+        from heteroagg.config import PhysicalParams
+    except ImportError:
+        return _FallbackParams()
+    return PhysicalParams()
+
+
+def _params_to_dict(params: Any) -> dict[str, Any]:
+    if hasattr(params, "to_dict"):
+        d = dict(params.to_dict())
+    elif dataclasses.is_dataclass(params):
+        d = dataclasses.asdict(params)
+    else:
+        d = {"radius": params.radius, "shear_rate": params.shear_rate}
+    for name in ("radius", "shear_rate"):
+        v = d.get(name, getattr(params, name, None))
+        if not _is_real(v) or not math.isfinite(float(v)) or float(v) <= 0:
+            raise ValueError(f"params.{name}: must be a finite number > 0, got {v!r}")
+        d[name] = float(v)
+    return d
+
+
+def _params_from_dict(d: dict[str, Any]) -> Any:
+    try:
+        from heteroagg.config import PhysicalParams
+    except ImportError:
+        PhysicalParams = None  # noqa: N806
+    if PhysicalParams is not None and set(d) != {"radius", "shear_rate"}:
+        try:
+            if hasattr(PhysicalParams, "from_dict"):
+                return PhysicalParams.from_dict(d)
+            return PhysicalParams(**d)
+        except (TypeError, ValueError):
+            log.warning("stored physical parameters do not fit PhysicalParams; using radius "
+                        "and shear rate only")
+    return _FallbackParams(radius=float(d["radius"]), shear_rate=float(d["shear_rate"]))
+
+
+def _core_config(config: SimulationConfig, params_dict: dict[str, Any]) -> dict[str, Any]:
+    d = config.to_dict()
+    d.pop("checkpoint_every")
+    d["shear_rate"] = params_dict["shear_rate"]
+    d["radius"] = params_dict["radius"]
+    d["model_params"] = json.dumps(params_dict, sort_keys=True)
+    d["meta"] = json.dumps({"config": config.to_dict(), "params": params_dict}, sort_keys=True)
+    return d
+
+
+def _tables_to_frames(tables: dict[str, dict[str, np.ndarray]]) -> dict[str, pl.DataFrame]:
+    ts = pl.DataFrame(tables["timeseries"])
+    ev = dict(tables["events"])
+    outcome = pl.Series("outcome", np.asarray(OUTCOMES)[ev["outcome"].astype(np.intp)],
+                        dtype=pl.Enum(OUTCOMES))
+    product = pl.Series("id_product", ev["id_product"], dtype=pl.UInt64)
+    product = pl.select(pl.when(product == _NO_ID).then(None).otherwise(product)
+                        .alias("id_product")).to_series()
+    ev["outcome"] = outcome
+    ev["id_product"] = product
+    events = pl.DataFrame(ev)
+    clusters = pl.DataFrame(tables["clusters"])
+    pt = dict(tables["particles"])
+    pt["type"] = pt.pop("kind")
+    particles = pl.DataFrame(pt).select(["snapshot", "id", "index", "type", "x", "y", "z"])
+    return {"timeseries": ts, "events": events, "clusters": clusters, "particles": particles}
+
+
+@dataclass
+class SimulationResult:
+    """Output of one realization (SPEC §7).
+
+    Attributes
+    ----------
+    timeseries : every ``sample_every`` encounters: encounter, strain (γ̇t), time (s),
+        aggregation_events, n_aggregates, volume (ΔV, m³), mean_size (⟨P⟩, number average),
+        monomer_a, monomer_b (normalised by n_A0/ΔV0, n_B0/ΔV0), small (2 ≤ P < 10) and large
+        (P ≥ 10) cluster concentrations normalised by N0/ΔV0.
+    events : one row per encounter: encounter, time (s), strain, id_i, id_j, size_i, size_j,
+        n_a_i, n_b_i, n_a_j, n_b_j, offset_x, offset_y (units of a), outcome
+        ("aggregated"/"missed"/"timeout"), id_product (merged id or null), steps,
+        encounter_strain, wall_time (s, not reproducible).
+    clusters : snapshots every ``snapshot_every`` encounters of clusters with P ≥ 2: snapshot,
+        encounter, id, size (P), n_a, n_b, r_outer, r_g (units of a).
+    particles : coordinates of the snapshot clusters relative to their centre of mass (units of
+        a): snapshot, id, index, type (0 = A, 1 = B), x, y, z.
+    config, seed, params : the configuration, its seed and the physical parameters (dict, SI).
+    stop_reason : "strain_end", "max_encounters", "wall_time_limit" (incomplete) or None.
+    """
+
+    timeseries: pl.DataFrame
+    events: pl.DataFrame
+    clusters: pl.DataFrame
+    particles: pl.DataFrame
+    config: SimulationConfig
+    params: dict[str, Any] = field(default_factory=dict)
+    stop_reason: str | None = None
+
+    @property
+    def seed(self) -> int:
+        return self.config.seed
+
+    @property
+    def complete(self) -> bool:
+        """True if the realization reached its end (strain_end or max_encounters)."""
+        return self.stop_reason in ("strain_end", "max_encounters")
+
+    def write_parquet(self, directory: str | os.PathLike[str]) -> Path:
+        """Write one parquet file per table into ``directory`` (created if needed), each
+        written atomically, with config, seed, params and package version in the Parquet
+        key-value metadata. Returns the directory."""
+        from heteroagg.io import write_results
+
+        return write_results(self, directory)
+
+
+def _result_from_tables(tables: dict, config: SimulationConfig, params_dict: dict,
+                        stop_reason: str | None) -> SimulationResult:
+    frames = _tables_to_frames(tables)
+    return SimulationResult(config=config, params=params_dict, stop_reason=stop_reason, **frames)
+
+
+class Simulation:
+    """One Monte Carlo realization (SPEC §6).
+
+    ``params`` supplies the physical parameters in SI units (needs attributes ``radius`` in m and
+    ``shear_rate`` in 1/s; default ``heteroagg.config.PhysicalParams()``, Table 1).
+    """
+
+    #: Encounters per engine call between Python-side checks (progress, Ctrl-C, checkpoints).
+    chunk_events = 2000
+    #: Wall seconds per engine call.
+    chunk_seconds = 0.25
+
+    def __init__(self, config: SimulationConfig, params: Any = None) -> None:
+        if not isinstance(config, SimulationConfig):
+            raise ValueError(f"config: expected SimulationConfig, got {type(config).__name__}")
+        self.config = config
+        self.params = _default_params() if params is None else params
+        self._params_dict = _params_to_dict(self.params)
+        self._core_config = _core_config(config, self._params_dict)
+
+    @classmethod
+    def resume(cls, checkpoint: str | os.PathLike[str], progress: bool = False,
+               callback: Callable[[dict], None] | None = None) -> SimulationResult:
+        """Continue a run from a checkpoint file to its original end."""
+        stored = _core.mc_checkpoint_config(os.fspath(checkpoint))
+        try:
+            meta = json.loads(stored["meta"])
+            config = SimulationConfig.from_dict(meta["config"])
+            params = _params_from_dict(meta["params"])
+        except (KeyError, TypeError, json.JSONDecodeError) as exc:
+            raise ValueError(f"checkpoint: no usable configuration metadata ({exc})") from exc
+        return cls(config, params).run(progress=progress, checkpoint=checkpoint, resume=True,
+                                       callback=callback)
+
+    def _engine(self, checkpoint: Path | None, resume: bool) -> Any:
+        if resume:
+            if checkpoint is None:
+                raise ValueError("checkpoint: resume=True needs a checkpoint path")
+            if checkpoint.exists():
+                log.info("resuming from %s", checkpoint)
+                return _core.McEngine.load(os.fspath(checkpoint), self._core_config)
+            log.info("no checkpoint at %s; starting a new run", checkpoint)
+        return _core.McEngine(self._core_config)
+
+    def run(self, progress: bool = False, checkpoint: str | os.PathLike[str] | None = None,
+            resume: bool = False, callback: Callable[[dict], None] | None = None
+            ) -> SimulationResult:
+        """Run the realization to its end and return the result.
+
+        progress : show a tqdm bar (encounters, strain, ⟨P⟩, rate, ETA).
+        checkpoint : file for periodic (every ``checkpoint_every`` s), final and Ctrl-C
+            checkpoints; written atomically.
+        resume : continue from ``checkpoint`` if it exists (the stored configuration must
+            match; a corrupt or mismatched file raises ValueError).
+        callback : called with the progress dict after every chunk.
+
+        On KeyboardInterrupt a checkpoint is written (if a path is given) and the exception is
+        re-raised. If ``wall_time_limit`` is reached the partial result is returned with
+        ``stop_reason == "wall_time_limit"`` after writing the checkpoint.
+        """
+        ck = Path(checkpoint) if checkpoint is not None else None
+        engine = self._engine(ck, resume)
+        engine.reset_session_clock()
+        bar = None
+        if progress:
+            from tqdm.auto import tqdm
+
+            bar = tqdm(total=self.config.strain_end, unit="γ̇t", desc="MC",
+                       bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} γ̇t [{elapsed}<{remaining}"
+                                  "{postfix}]")
+        last_ck = time.monotonic()
+        t_start = time.monotonic()
+        p0 = engine.progress()
+        status = "paused"
+        try:
+            while status == "paused":
+                status = engine.advance(self.chunk_events, self.chunk_seconds)
+                p = engine.progress()
+                if bar is not None:
+                    rate = (p["encounters"] - p0["encounters"]) / max(
+                        time.monotonic() - t_start, 1e-9)
+                    bar.n = min(p["strain"], self.config.strain_end)
+                    bar.set_postfix_str(f"enc={p['encounters']} ⟨P⟩={p['mean_size']:.3g} "
+                                        f"{rate:.3g} enc/s", refresh=False)
+                    bar.refresh()
+                if callback is not None:
+                    callback(p)
+                if ck is not None and time.monotonic() - last_ck >= self.config.checkpoint_every:
+                    engine.save_checkpoint(os.fspath(ck))
+                    last_ck = time.monotonic()
+                    log.debug("checkpoint written to %s", ck)
+        except KeyboardInterrupt:
+            if ck is not None:
+                engine.save_checkpoint(os.fspath(ck))
+                log.warning("interrupted at encounter %d; checkpoint written to %s",
+                            engine.progress()["encounters"], ck)
+            else:
+                log.warning("interrupted; no checkpoint path given, progress not saved")
+            raise
+        finally:
+            if bar is not None:
+                bar.close()
+        if ck is not None:
+            engine.save_checkpoint(os.fspath(ck))
+        p = engine.progress()
+        log.info("run %s after %d encounters, strain %.6g, <P> = %.4g", status,
+                 p["encounters"], p["strain"], p["mean_size"])
+        return _result_from_tables(engine.tables(), self.config, self._params_dict, status)
+
+
+def run_realizations(config: SimulationConfig, seeds: Any, params: Any = None,
+                     threads: int | None = None) -> list[SimulationResult]:
+    """Run one independent realization per seed in parallel (Rust rayon pool of ``threads``
+    threads, all cores if None; the GIL is released). Each realization is sequential and a pure
+    function of (seed, config), so the results do not depend on ``threads``.
+    ``config.seed`` is replaced by each seed; ``params`` as for :class:`Simulation` (SI)."""
+    if not isinstance(config, SimulationConfig):
+        raise ValueError(f"config: expected SimulationConfig, got {type(config).__name__}")
+    seeds = list(seeds)
+    if not seeds or not all(_is_int(s) and 0 <= s < 2**64 for s in seeds):
+        raise ValueError("seeds: must be a non-empty sequence of integers in [0, 2**64)")
+    if threads is not None and (not _is_int(threads) or threads < 1):
+        raise ValueError(f"threads: must be None or an integer ≥ 1, got {threads!r}")
+    params = _default_params() if params is None else params
+    params_dict = _params_to_dict(params)
+    core = _core_config(config, params_dict)
+    tables = _core.mc_run_realizations(core, [int(s) for s in seeds], threads)
+    return [_result_from_tables(t, config.replace(seed=int(s)), params_dict, t.pop("stop_reason"))
+            for s, t in zip(seeds, tables)]
