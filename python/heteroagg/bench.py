@@ -1,0 +1,75 @@
+"""Benchmarks: ``python -m heteroagg.bench <subcommand>``.
+
+Subcommands register through ``add_<name>_parser(subparsers)`` functions (see ``SUBCOMMANDS``).
+Timings on a shared machine are noisy: medians of repeats are reported.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from collections.abc import Sequence
+
+
+def bench_mc(n_particles: int = 200, strain_end: float = 1e4, repeats: int = 5,
+             x_a: float = 0.5) -> dict:
+    """Ballistic Monte Carlo throughput: encounters per second of one realization (median over
+    ``repeats`` seeds), and the wall time of 2 realizations on 1 and on 2 threads."""
+    from heteroagg.simulation import SimulationConfig, run_realizations
+
+    cfg = SimulationConfig(x_a=x_a, n_particles=n_particles, strain_end=strain_end,
+                           encounter_model="ballistic")
+    rates, events = [], []
+    for seed in range(repeats):
+        t0 = time.perf_counter()
+        (r,) = run_realizations(cfg, [seed], threads=1)
+        dt = time.perf_counter() - t0
+        rates.append(r.events.height / dt)
+        events.append(r.events.height)
+    walls = {}
+    for threads in (1, 2):
+        samples = []
+        for k in range(max(1, repeats // 2)):
+            t0 = time.perf_counter()
+            run_realizations(cfg, [100 + 2 * k, 101 + 2 * k], threads=threads)
+            samples.append(time.perf_counter() - t0)
+        walls[threads] = statistics.median(samples)
+    return {
+        "model": "ballistic",
+        "n_particles": n_particles,
+        "strain_end": strain_end,
+        "median_events": statistics.median(events),
+        "events_per_second_median": statistics.median(rates),
+        "two_realizations_wall_s": {"1_thread": walls[1], "2_threads": walls[2]},
+        "parallel_efficiency": walls[1] / (2 * walls[2]),
+    }
+
+
+def add_mc_parser(sub) -> None:
+    p = sub.add_parser("mc", help="ballistic Monte Carlo events per second")
+    p.add_argument("--n-particles", type=int, default=200)
+    p.add_argument("--strain-end", type=float, default=1e4)
+    p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--x-a", type=float, default=0.5)
+    p.set_defaults(func=lambda a: bench_mc(a.n_particles, a.strain_end, a.repeats, a.x_a))
+
+
+#: Subcommand registrars; other benchmarks add theirs here.
+SUBCOMMANDS = [add_mc_parser]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m heteroagg.bench")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for add in SUBCOMMANDS:
+        add(sub)
+    args = parser.parse_args(argv)
+    print(json.dumps(args.func(args), indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,170 @@
+"""Command line interface: ``heteroagg <subcommand>``.
+
+Subcommands register themselves through ``add_<name>_parser(subparsers)`` functions that set
+``func`` on their parser; ``main`` dispatches to it.
+
+    heteroagg run --x-a 0.85 --n-particles 200 --seed 1 --strain-end 2e4 --model ballistic \\
+        --out DIR [--resume]
+    heteroagg plot DIR [DIR ...] [--out FIGDIR]
+
+Physical inputs are SI (shear rate in 1/s, radius in m).
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+log = logging.getLogger("heteroagg.cli")
+
+#: File name of the run checkpoint inside the output directory.
+CHECKPOINT_NAME = "checkpoint.hamc"
+
+
+def _physical_params(shear_rate: float | None, radius: float | None):
+    from heteroagg.simulation import _default_params
+
+    p = _default_params()
+    changes = {k: v for k, v in (("shear_rate", shear_rate), ("radius", radius)) if v is not None}
+    if not changes:
+        return p
+    if hasattr(p, "replace"):
+        return p.replace(**changes)
+    import dataclasses
+
+    return dataclasses.replace(p, **changes)
+
+
+def add_run_parser(sub) -> None:
+    p = sub.add_parser("run", help="run one Monte Carlo realization (SPEC §6)")
+    p.add_argument("--x-a", type=float, required=True, help="fraction of A (majority) particles")
+    p.add_argument("--n-particles", type=int, default=200, help="initial primaries N0")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--strain-end", type=float, default=2e4, help="final strain γ̇t")
+    p.add_argument("--max-encounters", type=int, default=None)
+    p.add_argument("--wall-time-limit", type=float, default=None, help="seconds per session")
+    p.add_argument("--model", choices=("sd-dem", "ballistic"), default="sd-dem",
+                   help="encounter model")
+    p.add_argument("--volume-fraction", type=float, default=1e-4)
+    p.add_argument("--zeta", type=float, default=1.2)
+    p.add_argument("--sample-every", type=int, default=10)
+    p.add_argument("--snapshot-every", type=int, default=100)
+    p.add_argument("--restructure-strain", type=float, default=10.0)
+    p.add_argument("--max-encounter-strain", type=float, default=500.0)
+    p.add_argument("--checkpoint-every", type=float, default=60.0, help="seconds")
+    p.add_argument("--shear-rate", type=float, default=None, help="1/s (default 10)")
+    p.add_argument("--radius", type=float, default=None, help="m (default 500e-9)")
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--resume", action="store_true",
+                   help=f"continue from OUT/{CHECKPOINT_NAME} with its stored configuration")
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                   help="progress bar (default: if stderr is a terminal)")
+    p.set_defaults(func=cmd_run)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from heteroagg.simulation import Simulation, SimulationConfig
+
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    ck = out / CHECKPOINT_NAME
+    progress = sys.stderr.isatty() if args.progress is None else args.progress
+    try:
+        if args.resume and ck.exists():
+            log.info("resuming %s (stored configuration; other options ignored)", ck)
+            result = Simulation.resume(ck, progress=progress)
+        else:
+            if ck.exists():
+                print(f"error: {ck} exists; use --resume to continue it or choose another --out",
+                      file=sys.stderr)
+                return 2
+            cfg = SimulationConfig(
+                x_a=args.x_a, n_particles=args.n_particles, seed=args.seed,
+                strain_end=args.strain_end, max_encounters=args.max_encounters,
+                wall_time_limit=args.wall_time_limit, encounter_model=args.model,
+                volume_fraction=args.volume_fraction, zeta=args.zeta,
+                sample_every=args.sample_every, snapshot_every=args.snapshot_every,
+                restructure_strain=args.restructure_strain,
+                max_encounter_strain=args.max_encounter_strain,
+                checkpoint_every=args.checkpoint_every,
+            )
+            params = _physical_params(args.shear_rate, args.radius)
+            result = Simulation(cfg, params).run(progress=progress, checkpoint=ck)
+    except KeyboardInterrupt:
+        print(f"interrupted; checkpoint in {ck} (continue with --resume)", file=sys.stderr)
+        return 130
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    result.write_parquet(out)
+    ts = result.timeseries
+    print(f"{result.stop_reason}: {result.events.height} encounters, "
+          f"γ̇t = {ts['strain'][-1]:.6g}, <P> = {ts['mean_size'][-1]:.4g}; results in {out}")
+    if not result.complete:
+        print("incomplete run: continue with --resume", file=sys.stderr)
+    return 0
+
+
+def add_plot_parser(sub) -> None:
+    p = sub.add_parser("plot", help="Figs 4–6 from result directories")
+    p.add_argument("dirs", type=Path, nargs="+", help="result directories (realizations)")
+    p.add_argument("--out", type=Path, default=None, help="figure directory (default: first DIR)")
+    p.add_argument("--eta-ab", type=float, default=1.0,
+                   help="η_AB for the eq 12 curve of Fig. 4 (from the efficiency map)")
+    p.add_argument("--format", default="png")
+    p.set_defaults(func=cmd_plot)
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from heteroagg import plots_mc
+    from heteroagg.io import read_results
+
+    try:
+        results = [read_results(d) for d in args.dirs]
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    out = args.out or args.dirs[0]
+    out.mkdir(parents=True, exist_ok=True)
+    plt = plots_mc._pyplot()
+    written = []
+    ax = plots_mc.plot_monomer_decay(results, eta_ab=args.eta_ab)
+    written.append(out / f"fig4_monomer_decay.{args.format}")
+    ax.figure.savefig(written[-1], dpi=150, bbox_inches="tight")
+    ax = plots_mc.plot_mean_size(results)
+    written.append(out / f"fig5_mean_size.{args.format}")
+    ax.figure.savefig(written[-1], dpi=150, bbox_inches="tight")
+    fig = plots_mc.plot_size_classes(results)
+    written.append(out / f"fig6_size_classes.{args.format}")
+    fig.savefig(written[-1], dpi=150, bbox_inches="tight")
+    plt.close("all")
+    for w in written:
+        print(w)
+    return 0
+
+
+#: Subcommand registrars, in help order. Further subcommands add their function here.
+SUBCOMMANDS = [add_run_parser, add_plot_parser]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="heteroagg", description=__doc__.splitlines()[0])
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="more logging")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for add in SUBCOMMANDS:
+        add(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    level = logging.WARNING - 10 * min(args.verbose, 2)
+    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,193 @@
+"""Population-dynamics figures of the paper (Figs 4–6) from Monte Carlo results.
+
+Realizations with the same composition x_A and shear rate are averaged at equal encounter index
+(as the paper averages its realizations). matplotlib is imported lazily (Agg without a display).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import polars as pl
+
+__all__ = [
+    "average_timeseries",
+    "eq12_rate",
+    "group_results",
+    "monomer_decay_slopes",
+    "plot_mean_size",
+    "plot_monomer_decay",
+    "plot_size_classes",
+]
+
+
+def _pyplot():
+    import matplotlib
+
+    headless = sys.platform.startswith("linux") and not (
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    )
+    if headless and "matplotlib.pyplot" not in sys.modules:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _as_list(results: Any) -> list:
+    if hasattr(results, "timeseries"):
+        return [results]
+    out = list(results)
+    if not out:
+        raise ValueError("results: expected at least one SimulationResult")
+    return out
+
+
+def group_results(results: Any) -> dict[tuple[float, float], list]:
+    """Group results by (x_A, shear rate in 1/s), sorted by key."""
+    groups: dict[tuple[float, float], list] = {}
+    for r in _as_list(results):
+        key = (float(r.config.x_a), float(r.params.get("shear_rate", math.nan)))
+        groups.setdefault(key, []).append(r)
+    return dict(sorted(groups.items()))
+
+
+def average_timeseries(results: Any) -> pl.DataFrame:
+    """Mean of the time series over realizations at equal encounter index (rows present in all
+    realizations only); adds ``n_realizations``."""
+    rs = _as_list(results)
+    frames = [r.timeseries.with_columns(pl.lit(k).alias("_r")) for k, r in enumerate(rs)]
+    cols = [c for c in rs[0].timeseries.columns if c != "encounter"]
+    return (
+        pl.concat(frames)
+        .group_by("encounter")
+        .agg([pl.col(c).cast(pl.Float64).mean() for c in cols] + [pl.len().alias("n_realizations")])
+        .filter(pl.col("n_realizations") == len(rs))
+        .sort("encounter")
+    )
+
+
+def eq12_rate(x_a: Any, params: Any = None, eta_ab: float = 1.0,
+              volume_fraction: float = 1e-4) -> np.ndarray:
+    """Initial monomer disappearance rate −dn_A/dt (m⁻³ s⁻¹) of paper eq 12:
+    k n_tot,0² x_A (1 − x_A), k = η_AB (4/3) γ̇ (2a)³, n_tot,0 = φ / ((4/3)πa³).
+    ``params`` needs ``radius`` (m) and ``shear_rate`` (1/s); default 500 nm, 10 s⁻¹."""
+    a = getattr(params, "radius", 500e-9) if params is not None else 500e-9
+    g = getattr(params, "shear_rate", 10.0) if params is not None else 10.0
+    if not (a > 0 and g > 0 and volume_fraction > 0 and eta_ab >= 0):
+        raise ValueError("params: radius, shear_rate, volume_fraction must be > 0, eta_ab ≥ 0")
+    x = np.asarray(x_a, dtype=float)
+    k = eta_ab * (4.0 / 3.0) * g * (2 * a) ** 3
+    n_tot0 = volume_fraction / (4.0 / 3.0 * math.pi * a**3)
+    return k * n_tot0**2 * x * (1 - x)
+
+
+def monomer_decay_slopes(results: Any, n_fit: int = 8) -> pl.DataFrame:
+    """Least-squares lines through the first ``n_fit`` samples after the start (encounters
+    sample_every … n_fit·sample_every, the paper's first 8 points = 80 encounters) of the
+    realization-averaged n_A/n_A0 against t, per (x_A, γ̇) group.
+
+    Columns: x_a, shear_rate, slope (1/s, d(n_A/n_A0)/dt), intercept, rate (−dn_A/dt in
+    m⁻³ s⁻¹ = −slope · n_A0, with n_A0 = x_A φ/((4/3)πa³)), n_realizations."""
+    if n_fit < 2:
+        raise ValueError(f"n_fit: must be ≥ 2, got {n_fit}")
+    rows = []
+    for (x_a, rate), rs in group_results(results).items():
+        ts = average_timeseries(rs)
+        sub = ts.filter(pl.col("encounter") > 0).head(n_fit)
+        if sub.height < 2:
+            raise ValueError(f"results: fewer than 2 samples to fit for x_a = {x_a}")
+        slope, intercept = np.polyfit(sub["time"].to_numpy(), sub["monomer_a"].to_numpy(), 1)
+        a = rs[0].params.get("radius", 500e-9)
+        n_a0 = x_a * rs[0].config.volume_fraction / (4.0 / 3.0 * math.pi * a**3)
+        rows.append({"x_a": x_a, "shear_rate": rate, "slope": slope, "intercept": intercept,
+                     "rate": -slope * n_a0, "n_realizations": len(rs)})
+    return pl.DataFrame(rows)
+
+
+def _label(key: tuple[float, float]) -> str:
+    return f"x_A = {key[0]:.2f}, γ̇ = {key[1]:g} s⁻¹"
+
+
+def plot_monomer_decay(results: Any, ax=None, *, n_fit: int = 8, eta_ab: float | None = 1.0,
+                       inset: bool = True):
+    """Paper Fig. 4: n_A/n_A0 against t (s) with least-squares lines over the first ``n_fit``
+    samples; inset: −dn_A/dt (m⁻³ s⁻¹) against x_A with eq 12 (efficiency ``eta_ab``, from the
+    efficiency map; None hides the curve). Returns the Axes."""
+    plt = _pyplot()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 4.5))
+    groups = group_results(results)
+    fits = monomer_decay_slopes(results, n_fit=n_fit)
+    for (key, rs), fit in zip(groups.items(), fits.iter_rows(named=True)):
+        ts = average_timeseries(rs)
+        t = ts["time"].to_numpy()
+        (line,) = ax.plot(t, ts["monomer_a"].to_numpy(), "o", ms=3, label=_label(key))
+        t_fit = t[: n_fit + 1]
+        ax.plot(t_fit, fit["intercept"] + fit["slope"] * t_fit, "-", color=line.get_color())
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("n_A / n_A,0")
+    ax.legend(fontsize=8)
+    if inset:
+        ins = ax.inset_axes([0.55, 0.45, 0.4, 0.3])
+        ins.plot(fits["x_a"].to_numpy(), fits["rate"].to_numpy(), "s", ms=4)
+        if eta_ab is not None:
+            first = next(iter(groups.values()))[0]
+
+            class _P:
+                radius = first.params.get("radius", 500e-9)
+                shear_rate = first.params.get("shear_rate", 10.0)
+
+            x = np.linspace(0.5, 1.0, 101)
+            ins.plot(x, eq12_rate(x, _P, eta_ab, first.config.volume_fraction), "-", lw=1)
+        ins.set_xlabel("x_A", fontsize=7)
+        ins.set_ylabel("−dn_A/dt (m⁻³s⁻¹)", fontsize=7)
+        ins.tick_params(labelsize=6)
+    return ax
+
+
+def plot_mean_size(results: Any, ax=None):
+    """Paper Fig. 5: number-average size ⟨P⟩ against γ̇t, one curve per (x_A, γ̇). Returns
+    the Axes."""
+    plt = _pyplot()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 4.5))
+    for key, rs in group_results(results).items():
+        ts = average_timeseries(rs)
+        ax.plot(ts["strain"].to_numpy(), ts["mean_size"].to_numpy(), "-", label=_label(key))
+    ax.set_xlabel("γ̇t")
+    ax.set_ylabel("⟨P⟩")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_size_classes(results: Any, axes: Sequence | None = None):
+    """Paper Fig. 6: monomer A, monomer B, small (2 ≤ P < 10) and large (P ≥ 10) cluster
+    concentrations (normalised as in SPEC §7) against t, one panel per (x_A, γ̇). Returns the
+    Figure."""
+    plt = _pyplot()
+    groups = group_results(results)
+    if axes is None:
+        fig, axes = plt.subplots(1, len(groups), figsize=(4.5 * len(groups), 4), squeeze=False)
+        axes = axes[0]
+    else:
+        axes = list(axes)
+        if len(axes) < len(groups):
+            raise ValueError(f"axes: need {len(groups)} axes, got {len(axes)}")
+        fig = axes[0].figure
+    for ax, (key, rs) in zip(axes, groups.items()):
+        ts = average_timeseries(rs)
+        t = ts["time"].to_numpy()
+        for col, label in (("monomer_a", "monomer A"), ("monomer_b", "monomer B"),
+                           ("small", "small (2 ≤ P < 10)"), ("large", "large (P ≥ 10)")):
+            ax.plot(t, ts[col].to_numpy(), label=label)
+        ax.set_title(_label(key), fontsize=9)
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("normalised concentration")
+    axes[0].legend(fontsize=8)
+    return fig

@@ -1,0 +1,46 @@
+"""Command line: `heteroagg run` (small ballistic run, resume) and `heteroagg plot`."""
+
+import subprocess
+import sys
+
+import heteroagg as ha
+from heteroagg import cli
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "heteroagg.cli", *args], capture_output=True,
+                          text=True, timeout=120)
+
+
+def test_run_and_plot(tmp_path):
+    out = tmp_path / "r1"
+    p = run_cli("run", "--x-a", "0.85", "--n-particles", "100", "--seed", "1",
+                "--strain-end", "5e3", "--model", "ballistic", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    assert "strain_end" in p.stdout
+    res = ha.read_results(out)
+    assert res.config.x_a == 0.85 and res.seed == 1 and res.complete
+    assert (out / cli.CHECKPOINT_NAME).exists()
+    # same command again refuses to overwrite the run; --resume returns the finished result
+    p = run_cli("run", "--x-a", "0.85", "--seed", "1", "--model", "ballistic", "--out", str(out))
+    assert p.returncode == 2 and "--resume" in p.stderr
+    p = run_cli("run", "--x-a", "0.85", "--model", "ballistic", "--out", str(out), "--resume")
+    assert p.returncode == 0, p.stderr
+    again = ha.read_results(out)
+    assert again.timeseries.equals(res.timeseries)
+    # a second realization, then the figures
+    out2 = tmp_path / "r2"
+    assert cli.main(["run", "--x-a", "0.85", "--n-particles", "100", "--seed", "2",
+                     "--strain-end", "5e3", "--model", "ballistic", "--out", str(out2)]) == 0
+    figs = tmp_path / "figs"
+    assert cli.main(["plot", str(out), str(out2), "--out", str(figs)]) == 0
+    names = sorted(f.name for f in figs.iterdir())
+    assert names == ["fig4_monomer_decay.png", "fig5_mean_size.png", "fig6_size_classes.png"]
+
+
+def test_run_errors(tmp_path):
+    p = run_cli("run", "--x-a", "1.5", "--model", "ballistic", "--out", str(tmp_path / "x"))
+    assert p.returncode == 2 and "x_a" in p.stderr
+    p = run_cli("run", "--x-a", "0.5", "--model", "sd-dem", "--out", str(tmp_path / "y"))
+    assert p.returncode == 2 and "sd-dem" in p.stderr
+    assert cli.main(["plot", str(tmp_path / "nothing")]) == 2

@@ -1,0 +1,67 @@
+"""Figs 4–6 helpers: realization averages, monomer-decay slopes (against an independent
+least-squares fit and against the ballistic initial rate), eq 12, and the plots."""
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pytest
+
+import heteroagg as ha
+from heteroagg import plots_mc
+
+
+@pytest.fixture(scope="module")
+def results():
+    out = []
+    for x_a in (0.5, 0.85):
+        cfg = ha.SimulationConfig(x_a=x_a, n_particles=2000, strain_end=2e3,
+                                  encounter_model="ballistic")
+        out += ha.run_realizations(cfg, range(4), threads=2)
+    return out
+
+
+def test_average_and_slopes(results):
+    groups = plots_mc.group_results(results)
+    assert list(groups) == [(0.5, 10.0), (0.85, 10.0)]
+    avg = plots_mc.average_timeseries(groups[(0.5, 10.0)])
+    enc = avg["encounter"].to_numpy()
+    assert enc[0] == 0 and np.all(np.diff(enc) == 10)
+    manual = np.mean([r.timeseries.filter(ha.simulation.pl.col("encounter") == 50)["mean_size"][0]
+                      for r in groups[(0.5, 10.0)]])
+    assert avg.filter(ha.simulation.pl.col("encounter") == 50)["mean_size"][0] == pytest.approx(manual)
+    fits = plots_mc.monomer_decay_slopes(results)
+    # independent fit over encounters 10..80
+    sub = avg.filter((avg["encounter"] > 0) & (avg["encounter"] <= 80))
+    slope = np.polyfit(sub["time"].to_numpy(), sub["monomer_a"].to_numpy(), 1)[0]
+    assert fits["slope"][0] == pytest.approx(slope, rel=1e-12)
+    # Ballistic: every monomer pair aggregates, so d(n_A/n_A0)/dt|0 = −β11 n_tot0 with
+    # β11 = (4/3)γ̇ζ³(2a)³, i.e. −8ζ³φγ̇/π, independent of x_A. 80 encounters deplete 2000
+    # monomers by ~8 %, so the chord slope is within ~10 % of the initial one; tolerance 15 %.
+    expect = -8 * 1.2**3 * 1e-4 * 10.0 / math.pi
+    for s in fits["slope"]:
+        assert s == pytest.approx(expect, rel=0.15)
+
+
+def test_eq12():
+    a, g, phi = 500e-9, 10.0, 1e-4
+    n_tot0 = phi / (4 / 3 * math.pi * a**3)
+    k = 0.8 * 4 / 3 * g * (2 * a) ** 3
+    assert plots_mc.eq12_rate(0.75, eta_ab=0.8) == pytest.approx(k * n_tot0**2 * 0.75 * 0.25)
+    assert plots_mc.eq12_rate(1.0) == 0.0
+    with pytest.raises(ValueError):
+        plots_mc.eq12_rate(0.5, eta_ab=-1)
+
+
+def test_plots(results):
+    ax = plots_mc.plot_monomer_decay(results, eta_ab=1.0)
+    assert len(ax.lines) == 4 and ax.child_axes
+    ax = plots_mc.plot_mean_size(results)
+    assert len(ax.lines) == 2
+    fig = plots_mc.plot_size_classes(results)
+    assert len(fig.axes) == 2 and len(fig.axes[0].lines) == 4
+    with pytest.raises(ValueError):
+        plots_mc.plot_mean_size([])
