@@ -14,12 +14,11 @@ particles and up to 200 realizations is below 0.4 %. A wrong kernel (e.g. the ζ
 the radius law off) changes ⟨P⟩(1e4) by tens of per cent.
 """
 
+import heteroagg as ha
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.signal import fftconvolve
-
-import heteroagg as ha
 
 ZETA = 1.2
 PHI = 1e-4

@@ -7,10 +7,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import numpy as np
-import pytest
-
 import heteroagg as ha
+import numpy as np
+import polars as pl
+import pytest
 from heteroagg import plots_mc
 
 
@@ -30,9 +30,9 @@ def test_average_and_slopes(results):
     avg = plots_mc.average_timeseries(groups[(0.5, 10.0)])
     enc = avg["encounter"].to_numpy()
     assert enc[0] == 0 and np.all(np.diff(enc) == 10)
-    manual = np.mean([r.timeseries.filter(ha.simulation.pl.col("encounter") == 50)["mean_size"][0]
-                      for r in groups[(0.5, 10.0)]])
-    assert avg.filter(ha.simulation.pl.col("encounter") == 50)["mean_size"][0] == pytest.approx(manual)
+    at50 = pl.col("encounter") == 50
+    manual = np.mean([r.timeseries.filter(at50)["mean_size"][0] for r in groups[(0.5, 10.0)]])
+    assert avg.filter(at50)["mean_size"][0] == pytest.approx(manual)
     fits = plots_mc.monomer_decay_slopes(results)
     # independent fit over encounters 10..80
     sub = avg.filter((avg["encounter"] > 0) & (avg["encounter"] <= 80))

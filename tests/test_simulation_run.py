@@ -4,12 +4,11 @@ parallel realizations independent of the thread count."""
 
 import json
 
+import heteroagg as ha
 import numpy as np
 import polars as pl
 import pyarrow.parquet as pq
 import pytest
-
-import heteroagg as ha
 from heteroagg import Simulation, SimulationConfig
 
 CFG = SimulationConfig(x_a=0.8, n_particles=120, seed=5, strain_end=8e3,
@@ -48,7 +47,8 @@ def test_tables_schema(result):
     assert (ev["outcome"] == "aggregated").all() and ev["id_product"].null_count() == 0
     assert ((ev["n_a_i"] + ev["n_b_i"]) == ev["size_i"]).all()
     # offsets inside the cross section ζ(R_i + R_j), R = P^{1/3} (units of a)
-    rho = 1.2 * (ev["size_i"].cast(pl.Float64) ** (1 / 3) + ev["size_j"].cast(pl.Float64) ** (1 / 3))
+    cube_root = [ev[c].cast(pl.Float64) ** (1 / 3) for c in ("size_i", "size_j")]
+    rho = 1.2 * (cube_root[0] + cube_root[1])
     assert ((ev["offset_x"] ** 2 + ev["offset_y"] ** 2).sqrt() <= rho).all()
     cl = result.clusters
     assert cl.columns == ["snapshot", "encounter", "id", "size", "n_a", "n_b", "r_outer", "r_g"]
@@ -135,7 +135,7 @@ def test_realizations_parallel_equals_sequential(result):
     par = ha.run_realizations(CFG, seeds, threads=2)
     one = ha.run_realizations(CFG, seeds, threads=1)
     assert [r.seed for r in par] == seeds
-    for a, b in zip(par, one):
+    for a, b in zip(par, one, strict=True):
         assert_same(a, b)
     assert_same(par[0], result)
     assert not par[1].timeseries.equals(par[2].timeseries)

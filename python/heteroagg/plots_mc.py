@@ -124,7 +124,7 @@ def plot_monomer_decay(results: Any, ax=None, *, n_fit: int = 8, eta_ab: float |
         _, ax = plt.subplots(figsize=(6, 4.5))
     groups = group_results(results)
     fits = monomer_decay_slopes(results, n_fit=n_fit)
-    for (key, rs), fit in zip(groups.items(), fits.iter_rows(named=True)):
+    for (key, rs), fit in zip(groups.items(), fits.iter_rows(named=True), strict=True):
         ts = average_timeseries(rs)
         t = ts["time"].to_numpy()
         (line,) = ax.plot(t, ts["monomer_a"].to_numpy(), "o", ms=3, label=_label(key))
@@ -180,7 +180,7 @@ def plot_size_classes(results: Any, axes: Sequence | None = None):
         if len(axes) < len(groups):
             raise ValueError(f"axes: need {len(groups)} axes, got {len(axes)}")
         fig = axes[0].figure
-    for ax, (key, rs) in zip(axes, groups.items()):
+    for ax, (key, rs) in zip(axes[: len(groups)], groups.items(), strict=True):
         ts = average_timeseries(rs)
         t = ts["time"].to_numpy()
         for col, label in (("monomer_a", "monomer A"), ("monomer_b", "monomer B"),

@@ -15,9 +15,10 @@ import logging
 import math
 import os
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import polars as pl
@@ -413,4 +414,4 @@ def run_realizations(config: SimulationConfig, seeds: Any, params: Any = None,
     core = _core_config(config, params_dict)
     tables = _core.mc_run_realizations(core, [int(s) for s in seeds], threads)
     return [_result_from_tables(t, config.replace(seed=int(s)), params_dict, t.pop("stop_reason"))
-            for s, t in zip(seeds, tables)]
+            for s, t in zip(seeds, tables, strict=True)]
