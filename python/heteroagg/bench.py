@@ -14,14 +14,16 @@ import time
 from collections.abc import Sequence
 
 
-def bench_mc(n_particles: int = 200, strain_end: float = 1e4, repeats: int = 5,
+def bench_mc(n_particles: int = 1000, strain_end: float = 1e4, repeats: int = 5,
              x_a: float = 0.5) -> dict:
     """Ballistic Monte Carlo throughput: encounters per second of one realization (median over
-    ``repeats`` seeds), and the wall time of 2 realizations on 1 and on 2 threads."""
+    ``repeats`` seeds, including the conversion of the tables to polars), and the wall time of
+    2 realizations on 1 and on 2 threads (after one warm-up run)."""
     from heteroagg.simulation import SimulationConfig, run_realizations
 
     cfg = SimulationConfig(x_a=x_a, n_particles=n_particles, strain_end=strain_end,
                            encounter_model="ballistic")
+    run_realizations(cfg, [12345], threads=1)  # warm-up
     rates, events = [], []
     for seed in range(repeats):
         t0 = time.perf_counter()
@@ -32,7 +34,7 @@ def bench_mc(n_particles: int = 200, strain_end: float = 1e4, repeats: int = 5,
     walls = {}
     for threads in (1, 2):
         samples = []
-        for k in range(max(1, repeats // 2)):
+        for k in range(repeats):
             t0 = time.perf_counter()
             run_realizations(cfg, [100 + 2 * k, 101 + 2 * k], threads=threads)
             samples.append(time.perf_counter() - t0)
@@ -50,7 +52,7 @@ def bench_mc(n_particles: int = 200, strain_end: float = 1e4, repeats: int = 5,
 
 def add_mc_parser(sub) -> None:
     p = sub.add_parser("mc", help="ballistic Monte Carlo events per second")
-    p.add_argument("--n-particles", type=int, default=200)
+    p.add_argument("--n-particles", type=int, default=1000)
     p.add_argument("--strain-end", type=float, default=1e4)
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--x-a", type=float, default=0.5)

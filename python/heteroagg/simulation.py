@@ -210,6 +210,7 @@ def _core_config(config: SimulationConfig, params_dict: dict[str, Any]) -> dict[
     d["shear_rate"] = params_dict["shear_rate"]
     d["radius"] = params_dict["radius"]
     d["model_params"] = json.dumps(params_dict, sort_keys=True)
+    d["physical"] = {k: float(v) for k, v in params_dict.items() if _is_real(v)}
     d["meta"] = json.dumps({"config": config.to_dict(), "params": params_dict}, sort_keys=True)
     return d
 

@@ -172,6 +172,19 @@ pub struct ModelOptions {
     pub restructure_strain: f64,
     /// Strain limit of one encounter (SPEC §4, default 500).
     pub max_encounter_strain: f64,
+    /// Physical parameters by name, SI (the fields of `PhysicalParams`: "radius", "shear_rate",
+    /// "psi_a", "psi_b", "hamaker", ...).
+    pub physical: Vec<(String, f64)>,
+}
+
+impl ModelOptions {
+    /// A physical parameter by name (SI), if given.
+    pub fn physical(&self, name: &str) -> Option<f64> {
+        self.physical
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|&(_, v)| v)
+    }
 }
 
 impl Default for ModelOptions {
@@ -179,6 +192,7 @@ impl Default for ModelOptions {
         Self {
             restructure_strain: 10.0,
             max_encounter_strain: 500.0,
+            physical: vec![("radius".into(), 500e-9), ("shear_rate".into(), 10.0)],
         }
     }
 }

@@ -71,12 +71,40 @@ fn config_to_dict<'py>(py: Python<'py>, c: &McConfig) -> PyResult<Bound<'py, PyD
     Ok(d)
 }
 
-fn model_for(c: &McConfig) -> PyResult<Arc<dyn mc::EncounterModel>> {
+/// Build the encounter model; `physical` holds the numeric fields of the physical parameters
+/// (SI), radius and shear rate at least.
+fn model_for(c: &McConfig, physical: Vec<(String, f64)>) -> PyResult<Arc<dyn mc::EncounterModel>> {
+    let mut physical = physical;
+    for (k, v) in [("radius", c.radius), ("shear_rate", c.shear_rate)] {
+        if !physical.iter().any(|(n, _)| n == k) {
+            physical.push((k.to_string(), v));
+        }
+    }
     let opts = ModelOptions {
         restructure_strain: c.restructure_strain,
         max_encounter_strain: c.max_encounter_strain,
+        physical,
     };
     mc::make_model(&c.model, &opts).map_err(to_py_err)
+}
+
+/// Numeric entries of the optional "physical" dict of the configuration.
+fn physical_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Vec<(String, f64)>> {
+    let mut out = Vec::new();
+    if let Some(p) = d.get_item("physical")? {
+        let p = p.cast_into::<PyDict>().map_err(|_| {
+            to_py_err(HeteroaggError::invalid(
+                "physical",
+                "expected a dict of floats",
+            ))
+        })?;
+        for (k, v) in p.iter() {
+            if let (Ok(k), Ok(v)) = (k.extract::<String>(), v.extract::<f64>()) {
+                out.push((k, v));
+            }
+        }
+    }
+    Ok(out)
 }
 
 fn columns_to_dict<'py>(
@@ -123,7 +151,7 @@ impl PyMcEngine {
     #[new]
     fn new(config: &Bound<'_, PyDict>) -> PyResult<Self> {
         let c = config_from_dict(config)?;
-        let model = model_for(&c)?;
+        let model = model_for(&c, physical_from_dict(config)?)?;
         Ok(Self {
             inner: Engine::new(c, model).map_err(to_py_err)?,
         })
@@ -138,7 +166,11 @@ impl PyMcEngine {
             Some(c) => c.clone(),
             None => mc::checkpoint_config(&path).map_err(to_py_err)?,
         };
-        let model = model_for(&stored)?;
+        let physical = config
+            .map(physical_from_dict)
+            .transpose()?
+            .unwrap_or_default();
+        let model = model_for(&stored, physical)?;
         let inner = Engine::load_checkpoint(&path, expected.as_ref(), model).map_err(to_py_err)?;
         Ok(Self { inner })
     }
@@ -215,7 +247,7 @@ fn mc_run_realizations<'py>(
     threads: Option<usize>,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let c = config_from_dict(config)?;
-    let model = model_for(&c)?;
+    let model = model_for(&c, physical_from_dict(config)?)?;
     let results = py
         .detach(|| mc::run_realizations(&c, &seeds, threads, model))
         .map_err(to_py_err)?;
