@@ -164,3 +164,17 @@ def test_params_object(tmp_path):
 def test_progress_bar_runs(capsys):
     r = Simulation(CFG.replace(max_encounters=20)).run(progress=True)
     assert r.events.height == 20
+
+
+def test_periodic_checkpoints(tmp_path):
+    ck = tmp_path / "p.ckpt"
+    seen = []
+    sim = Simulation(CFG.replace(checkpoint_every=1e-9))
+    sim.chunk_events = 10
+
+    def cb(progress):
+        seen.append((progress["encounters"], ck.exists()))
+
+    sim.run(checkpoint=ck, callback=cb)
+    # the checkpoint is written after the first chunk already (before the run ends)
+    assert seen[0] == (10, False) and seen[1] == (20, True)

@@ -126,26 +126,7 @@ impl EncounterModel for Ballistic {
             ));
         }
         let d = [w[0] / len, w[1] / len, w[2] / len];
-        // First contact along d: smallest root s ≥ 0 of |w_pq + s d|² = 4, w_pq = x_q − x_p.
-        let mut s_min = (len - 2.0).max(0.0);
-        for p in pi {
-            for q in pj {
-                let wpq = sub(q, p);
-                let b = dot(&wpq, &d);
-                if b >= 0.0 {
-                    continue; // receding along d
-                }
-                let c = dot(&wpq, &wpq) - 4.0;
-                let disc = b * b - c;
-                if disc < 0.0 {
-                    continue;
-                }
-                let s = -b - disc.sqrt();
-                if s < s_min {
-                    s_min = s.max(0.0);
-                }
-            }
-        }
+        let s_min = first_contact(pi, pj, &d, (len - 2.0).max(0.0));
         let mut positions = Vec::with_capacity(pi.len() + pj.len());
         positions.extend_from_slice(pi);
         positions.extend(pj.iter().map(|q| {
@@ -212,6 +193,77 @@ pub fn make_model(name: &str, _opts: &ModelOptions) -> Result<Arc<dyn EncounterM
     }
 }
 
+/// Root s ≥ 0 of |w + s d|² = 4 (w = x_q − x_p, |d| = 1) if q, moving along d, hits p.
+#[inline]
+fn contact_root(w: &[f64; 3], d: &[f64; 3]) -> Option<f64> {
+    let b = dot(w, d);
+    if b >= 0.0 {
+        return None; // receding along d
+    }
+    let disc = b * b - (dot(w, w) - 4.0);
+    if disc < 0.0 {
+        return None;
+    }
+    Some((-b - disc.sqrt()).max(0.0))
+}
+
+/// Smallest translation s ∈ [0, s_max] of the particles `pj` along the unit vector `d` at which
+/// one of them touches one of `pi` (unit spheres), s_max if none does before.
+///
+/// Only pairs whose separation perpendicular to d is below 2a can touch, so the particles of
+/// i are binned on a square grid of side 2a in the plane ⊥ d and each particle of j checks the
+/// 3×3 neighbouring cells: O(P_i + P_j) instead of O(P_i P_j).
+pub fn first_contact(pi: &[[f64; 3]], pj: &[[f64; 3]], d: &[f64; 3], s_max: f64) -> f64 {
+    // orthonormal basis (e1, e2) of the plane ⊥ d
+    let helper = if d[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let c = dot(&helper, d);
+    let e1 = {
+        let v = [
+            helper[0] - c * d[0],
+            helper[1] - c * d[1],
+            helper[2] - c * d[2],
+        ];
+        let n = dot(&v, &v).sqrt();
+        [v[0] / n, v[1] / n, v[2] / n]
+    };
+    let e2 = [
+        d[1] * e1[2] - d[2] * e1[1],
+        d[2] * e1[0] - d[0] * e1[2],
+        d[0] * e1[1] - d[1] * e1[0],
+    ];
+    let cell = |x: &[f64; 3]| {
+        (
+            (dot(x, &e1) * 0.5).floor() as i64,
+            (dot(x, &e2) * 0.5).floor() as i64,
+        )
+    };
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> =
+        std::collections::HashMap::with_capacity(pi.len());
+    for (k, p) in pi.iter().enumerate() {
+        grid.entry(cell(p)).or_default().push(k);
+    }
+    let mut s_min = s_max;
+    for q in pj {
+        let (cu, cv) = cell(q);
+        for du in -1..=1 {
+            for dv in -1..=1 {
+                if let Some(list) = grid.get(&(cu + du, cv + dv)) {
+                    for &k in list {
+                        if let Some(s) = contact_root(&sub(q, &pi[k]), d) {
+                            s_min = s_min.min(s);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    s_min
+}
+
 fn argmin(points: &[[f64; 3]], target: &[f64; 3]) -> usize {
     let mut best = 0;
     let mut best_d = f64::INFINITY;
@@ -269,6 +321,43 @@ mod tests {
         let d0 = dist2(&pj[0], &pj[1]);
         assert!((dist2(&out.positions[3], &out.positions[4]) - d0).abs() < 1e-12);
         assert!((Ballistic.collision_radius(&pi) - 3f64.cbrt()).abs() < 1e-15);
+    }
+
+    /// The grid search finds the same first contact as the direct search over all pairs.
+    #[test]
+    fn first_contact_matches_brute_force() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for trial in 0..200 {
+            let mut cloud = |n: usize, c: [f64; 3]| -> Vec<[f64; 3]> {
+                (0..n)
+                    .map(|_| {
+                        let r: [f64; 3] = [rng.random(), rng.random(), rng.random()];
+                        [
+                            c[0] + 12.0 * r[0] - 6.0,
+                            c[1] + 12.0 * r[1] - 6.0,
+                            c[2] + 12.0 * r[2] - 6.0,
+                        ]
+                    })
+                    .collect()
+            };
+            let pi = cloud(1 + trial % 40, [0.0; 3]);
+            let pj = cloud(1 + trial % 23, [1.0, -2.0, -40.0]);
+            let d = {
+                let v = [0.3 * (trial as f64).sin(), 0.2, 1.0];
+                let n = dot(&v, &v).sqrt();
+                [v[0] / n, v[1] / n, v[2] / n]
+            };
+            let mut brute = 1e3;
+            for p in &pi {
+                for q in &pj {
+                    if let Some(s) = contact_root(&sub(q, p), &d) {
+                        brute = f64::min(brute, s);
+                    }
+                }
+            }
+            assert_eq!(first_contact(&pi, &pj, &d, 1e3), brute, "trial {trial}");
+        }
     }
 
     #[test]
