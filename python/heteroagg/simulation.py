@@ -267,6 +267,14 @@ class SimulationResult:
     def seed(self) -> int:
         return self.config.seed
 
+    def __repr__(self) -> str:
+        ts = self.timeseries
+        last = ts.row(-1, named=True) if ts.height else {"strain": 0.0, "mean_size": 1.0}
+        return (f"SimulationResult(x_a={self.config.x_a}, n_particles={self.config.n_particles}, "
+                f"seed={self.seed}, model={self.config.encounter_model!r}, "
+                f"encounters={self.events.height}, strain={last['strain']:.6g}, "
+                f"mean_size={last['mean_size']:.4g}, stop_reason={self.stop_reason!r})")
+
     @property
     def complete(self) -> bool:
         """True if the realization reached its end (strain_end or max_encounters)."""

@@ -120,13 +120,12 @@ impl McConfig {
         positive("shear_rate", self.shear_rate)?;
         positive("radius", self.radius)?;
         positive("strain_end", self.strain_end)?;
-        positive("restructure_strain", self.restructure_strain).or_else(|e| {
-            if self.restructure_strain == 0.0 {
-                Ok(())
-            } else {
-                Err(e)
-            }
-        })?;
+        if !self.restructure_strain.is_finite() || self.restructure_strain < 0.0 {
+            return Err(HeteroaggError::invalid(
+                "restructure_strain",
+                format!("must be finite and ≥ 0, got {}", self.restructure_strain),
+            ));
+        }
         positive("max_encounter_strain", self.max_encounter_strain)?;
         if let Some(w) = self.wall_time_limit {
             positive("wall_time_limit", w)?;

@@ -380,3 +380,16 @@ fn invalid_configs_name_the_field() {
     bad(&|c| c.sample_every = 0, "sample_every");
     bad(&|c| c.model = "sd-dem".into(), "encounter_model");
 }
+
+#[test]
+fn restructure_strain_may_be_zero_but_not_negative() {
+    let mut c = ballistic_config(10, 0);
+    c.restructure_strain = 0.0;
+    assert!(c.validate().is_ok());
+    c.restructure_strain = -1.0;
+    assert!(c
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .starts_with("restructure_strain"));
+}
