@@ -393,3 +393,65 @@ fn restructure_strain_may_be_zero_but_not_negative() {
         .to_string()
         .starts_with("restructure_strain"));
 }
+
+/// Missed encounters keep the shapes returned by the model (here: j's particles pushed apart
+/// along x), re-centred, with the same ids; aggregated ones get a fresh id.
+struct Stretch;
+
+impl EncounterModel for Stretch {
+    fn name(&self) -> &str {
+        "stretch"
+    }
+    fn encounter(&self, input: &EncounterInput) -> Result<EncounterOutput> {
+        let mut positions = input.positions_i.to_vec();
+        positions.extend(
+            input
+                .positions_j
+                .iter()
+                .enumerate()
+                .map(|(k, p)| [p[0] + 3.0 * k as f64, p[1], p[2]]),
+        );
+        let outcome = if input.encounter_index % 2 == 0 {
+            Outcome::Aggregated
+        } else {
+            Outcome::Timeout
+        };
+        Ok(EncounterOutput {
+            outcome,
+            positions,
+            steps: 3,
+            strain: 1.0,
+            wall_seconds: 0.0,
+        })
+    }
+}
+
+#[test]
+fn model_shapes_are_kept() {
+    let cfg = McConfig {
+        model: "stretch".into(),
+        strain_end: 1e12,
+        ..ballistic_config(40, 3)
+    };
+    let mut e = Engine::new(cfg, Arc::new(Stretch)).unwrap();
+    e.advance(6, None).unwrap();
+    let ev = &e.tables().events;
+    assert_eq!(ev.outcome, vec![0, 2, 0, 2, 0, 2]);
+    assert_eq!(e.aggregation_events(), 3);
+    for k in 0..6 {
+        if ev.outcome[k] == 0 {
+            assert!(ev.id_product[k] >= 40);
+        } else {
+            assert_eq!(ev.id_product[k], NO_ID);
+        }
+    }
+    for a in e.population() {
+        let c = a.centre_of_mass();
+        assert!(c.iter().all(|x| x.abs() < 1e-12));
+        if a.size() > 1 {
+            // the merged structures carry the model's coordinates (not re-derived by the engine)
+            assert!(a.outer_radius() > 2.0);
+        }
+    }
+    assert_eq!(ev.steps, vec![3; 6]);
+}
