@@ -5,6 +5,13 @@ Units: the public API is SI (radius in m, shear rate in 1/s, times in s, volumes
 particle coordinates and the cluster radii (``r_outer``, ``r_g``) in the snapshot tables, and the
 offsets in the events table, are in units of the primary radius a, as SPEC §4 sets up the
 encounters.
+
+Checkpoints are the engine's own checksummed binary format (no pickle), written atomically;
+a resumed run is bit-for-bit the uninterrupted one (except the informative ``wall_time``
+column of the events). The engine runs in chunks (``Simulation.chunk_events`` encounters or
+``Simulation.chunk_seconds`` of wall time, at least one encounter) with the GIL released;
+Ctrl-C, progress updates and periodic checkpoints are handled between chunks, so an
+interrupt waits for the encounter in progress to finish.
 """
 
 from __future__ import annotations

@@ -603,6 +603,8 @@ impl Engine {
         let aj = &self.population[j];
         let pos_i: Vec<[f64; 3]> = ai.positions.iter().map(|p| apply(&mi, p)).collect();
         let rot_j: Vec<[f64; 3]> = aj.positions.iter().map(|p| apply(&mj, p)).collect();
+        // Placement uses the outer radii (SPEC §4), so the start never overlaps even when the
+        // model's collision radius is smaller (ballistic R = a P^{1/3}).
         let (ro_i, ro_j) = (outer_radius(&pos_i), outer_radius(&rot_j));
         let sign_y = if offset[1] >= 0.0 { 1.0 } else { -1.0 };
         let z0 = -sign_y * (5.0 * ro_i + ro_j);
