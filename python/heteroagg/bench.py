@@ -31,6 +31,18 @@ def bench_mc(n_particles: int = 1000, strain_end: float = 1e4, repeats: int = 5,
         dt = time.perf_counter() - t0
         rates.append(r.events.height / dt)
         events.append(r.events.height)
+    # engine alone (no table conversion): one McEngine advanced to the end
+    from heteroagg import _core
+    from heteroagg.simulation import _core_config, _default_params, _params_to_dict
+
+    engine_rates = []
+    for seed in range(repeats):
+        core = _core_config(cfg.replace(seed=seed), _params_to_dict(_default_params()))
+        eng = _core.McEngine(core)
+        t0 = time.perf_counter()
+        eng.advance(2**62)
+        dt = time.perf_counter() - t0
+        engine_rates.append(eng.progress()["encounters"] / dt)
     walls = {}
     for threads in (1, 2):
         samples = []
@@ -45,6 +57,7 @@ def bench_mc(n_particles: int = 1000, strain_end: float = 1e4, repeats: int = 5,
         "strain_end": strain_end,
         "median_events": statistics.median(events),
         "events_per_second_median": statistics.median(rates),
+        "engine_events_per_second_median": statistics.median(engine_rates),
         "two_realizations_wall_s": {"1_thread": walls[1], "2_threads": walls[2]},
         "parallel_efficiency": walls[1] / (2 * walls[2]),
     }
