@@ -11,6 +11,8 @@ from heteroagg._core import __version__ as __version__
 from heteroagg.config import PhysicalParams
 from heteroagg.efficiency import EfficiencyMap, efficiency_curve, efficiency_map
 from heteroagg.encounter import DemOptions, EncounterResult, simulate_encounter
+from heteroagg.io import read_results
+from heteroagg.simulation import Simulation, SimulationConfig, SimulationResult, run_realizations
 
 __all__ = [
     "DemOptions",
@@ -24,4 +26,9 @@ __all__ = [
     "efficiency_map",
     "hydro",
     "simulate_encounter",
+    "Simulation",
+    "SimulationConfig",
+    "SimulationResult",
+    "read_results",
+    "run_realizations",
 ]

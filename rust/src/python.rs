@@ -13,6 +13,7 @@ use crate::hydro::two_sphere::{self, PairScalars};
 use crate::HeteroaggError;
 
 mod dem;
+mod mc_bindings;
 
 mod exceptions {
     use pyo3::create_exception;
@@ -286,5 +287,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(py_hydro_velocities, m)?)?;
     m.add_function(wrap_pyfunction!(py_hydro_time_dense_algebra, m)?)?;
     dem::register(m)?;
+    mc_bindings::register(m)?;
     Ok(())
 }

@@ -120,13 +120,12 @@ impl McConfig {
         positive("shear_rate", self.shear_rate)?;
         positive("radius", self.radius)?;
         positive("strain_end", self.strain_end)?;
-        positive("restructure_strain", self.restructure_strain).or_else(|e| {
-            if self.restructure_strain == 0.0 {
-                Ok(())
-            } else {
-                Err(e)
-            }
-        })?;
+        if !self.restructure_strain.is_finite() || self.restructure_strain < 0.0 {
+            return Err(HeteroaggError::invalid(
+                "restructure_strain",
+                format!("must be finite and ≥ 0, got {}", self.restructure_strain),
+            ));
+        }
         positive("max_encounter_strain", self.max_encounter_strain)?;
         if let Some(w) = self.wall_time_limit {
             positive("wall_time_limit", w)?;
@@ -604,6 +603,8 @@ impl Engine {
         let aj = &self.population[j];
         let pos_i: Vec<[f64; 3]> = ai.positions.iter().map(|p| apply(&mi, p)).collect();
         let rot_j: Vec<[f64; 3]> = aj.positions.iter().map(|p| apply(&mj, p)).collect();
+        // Placement uses the outer radii (SPEC §4), so the start never overlaps even when the
+        // model's collision radius is smaller (ballistic R = a P^{1/3}).
         let (ro_i, ro_j) = (outer_radius(&pos_i), outer_radius(&rot_j));
         let sign_y = if offset[1] >= 0.0 { 1.0 } else { -1.0 };
         let z0 = -sign_y * (5.0 * ro_i + ro_j);
@@ -1017,12 +1018,13 @@ fn check_model(config: &McConfig, model: &dyn EncounterModel) -> Result<()> {
 
 /// Run one realization per seed, in parallel on a rayon pool of `threads` threads (all cores if
 /// None); each realization is sequential, so the results do not depend on the thread count.
+/// Returns the tables and the final status of each realization, in the order of `seeds`.
 pub fn run_realizations(
     config: &McConfig,
     seeds: &[u64],
     threads: Option<usize>,
     model: Arc<dyn EncounterModel>,
-) -> Result<Vec<McTables>> {
+) -> Result<Vec<(McTables, Status)>> {
     config.validate()?;
     if threads == Some(0) {
         return Err(HeteroaggError::invalid("threads", "must be ≥ 1"));
@@ -1043,8 +1045,8 @@ pub fn run_realizations(
                     ..config.clone()
                 };
                 let mut e = Engine::new(cfg, model.clone())?;
-                e.run_to_end()?;
-                Ok(e.into_tables())
+                let status = e.run_to_end()?;
+                Ok((e.into_tables(), status))
             })
             .collect()
     })

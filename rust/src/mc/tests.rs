@@ -248,8 +248,16 @@ fn stops_at_strain_end_and_max_encounters() {
 fn realizations_independent_of_thread_count() {
     let cfg = ballistic_config(80, 0);
     let seeds = [4u64, 9, 17];
-    let a = run_realizations(&cfg, &seeds, Some(1), Arc::new(Ballistic)).unwrap();
-    let b = run_realizations(&cfg, &seeds, Some(2), Arc::new(Ballistic)).unwrap();
+    let a: Vec<McTables> = run_realizations(&cfg, &seeds, Some(1), Arc::new(Ballistic))
+        .unwrap()
+        .into_iter()
+        .map(|r| r.0)
+        .collect();
+    let b: Vec<McTables> = run_realizations(&cfg, &seeds, Some(2), Arc::new(Ballistic))
+        .unwrap()
+        .into_iter()
+        .map(|r| r.0)
+        .collect();
     for k in 0..seeds.len() {
         assert!(a[k].same_result(&b[k]));
         let mut e = engine(80, seeds[k]);
@@ -371,4 +379,79 @@ fn invalid_configs_name_the_field() {
     bad(&|c| c.strain_end = -1.0, "strain_end");
     bad(&|c| c.sample_every = 0, "sample_every");
     bad(&|c| c.model = "sd-dem".into(), "encounter_model");
+}
+
+#[test]
+fn restructure_strain_may_be_zero_but_not_negative() {
+    let mut c = ballistic_config(10, 0);
+    c.restructure_strain = 0.0;
+    assert!(c.validate().is_ok());
+    c.restructure_strain = -1.0;
+    assert!(c
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .starts_with("restructure_strain"));
+}
+
+/// Missed encounters keep the shapes returned by the model (here: j's particles pushed apart
+/// along x), re-centred, with the same ids; aggregated ones get a fresh id.
+struct Stretch;
+
+impl EncounterModel for Stretch {
+    fn name(&self) -> &str {
+        "stretch"
+    }
+    fn encounter(&self, input: &EncounterInput) -> Result<EncounterOutput> {
+        let mut positions = input.positions_i.to_vec();
+        positions.extend(
+            input
+                .positions_j
+                .iter()
+                .enumerate()
+                .map(|(k, p)| [p[0] + 3.0 * k as f64, p[1], p[2]]),
+        );
+        let outcome = if input.encounter_index % 2 == 0 {
+            Outcome::Aggregated
+        } else {
+            Outcome::Timeout
+        };
+        Ok(EncounterOutput {
+            outcome,
+            positions,
+            steps: 3,
+            strain: 1.0,
+            wall_seconds: 0.0,
+        })
+    }
+}
+
+#[test]
+fn model_shapes_are_kept() {
+    let cfg = McConfig {
+        model: "stretch".into(),
+        strain_end: 1e12,
+        ..ballistic_config(40, 3)
+    };
+    let mut e = Engine::new(cfg, Arc::new(Stretch)).unwrap();
+    e.advance(6, None).unwrap();
+    let ev = &e.tables().events;
+    assert_eq!(ev.outcome, vec![0, 2, 0, 2, 0, 2]);
+    assert_eq!(e.aggregation_events(), 3);
+    for k in 0..6 {
+        if ev.outcome[k] == 0 {
+            assert!(ev.id_product[k] >= 40);
+        } else {
+            assert_eq!(ev.id_product[k], NO_ID);
+        }
+    }
+    for a in e.population() {
+        let c = a.centre_of_mass();
+        assert!(c.iter().all(|x| x.abs() < 1e-12));
+        if a.size() > 1 {
+            // the merged structures carry the model's coordinates (not re-derived by the engine)
+            assert!(a.outer_radius() > 2.0);
+        }
+    }
+    assert_eq!(ev.steps, vec![3; 6]);
 }
