@@ -22,7 +22,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-EPS0 = 8.854e-12
+EPS0 = 8.8541878188e-12  # CODATA 2022 (the package uses it; SPEC Table 1 rounds to 8.854e-12)
 
 
 def pair_force_si(h, psi_i, psi_j, p):
@@ -122,7 +122,8 @@ def trajectory(x, y, psi_alpha, psi_beta, params, z0=-10.0, max_strain=500.0, rt
 
     passed.terminal = True
     passed.direction = 1
-    sol = solve_ivp(rhs, (0.0, max_strain), [x, y, z0], method="LSODA", rtol=rtol,
+    sol = solve_ivp(rhs, (0.0, max_strain), np.array([x, y, z0], dtype=float), method="LSODA",
+                    rtol=rtol,
                     atol=1e-12, events=(contact, passed))
     if sol.t_events[0].size:
         return "aggregated", float(sol.t_events[0][0]), sol

@@ -81,7 +81,7 @@ def evaluate_nodes(
     nthreads = _threads(threads)
     chunks = max(1, min(int(chunks), max(n, 1)))
     cp = core_params(params)
-    co = options._core(float(params.radius))
+    co = options._core(float(params.radius), float(params.lubrication_cutoff))
     cols: dict[str, list] = {}
     order: list[np.ndarray] = []
     done = 0

@@ -28,6 +28,10 @@ class DemOptions:
     ----------
     integrator : ``"implicit"`` (default, linearly implicit Euler) or ``"explicit"``.
     tol : local error tolerance per step, in particle radii (step doubling).
+    rtol : relative tolerance on the gap of every pair not in contact: the gap error of a step
+        must stay below rtol·(max(h, 0) + gap_floor).
+    gap_floor : gap floor of that criterion, m (None: the lubrication cutoff δ of the params).
+    extrapolate : use the locally extrapolated (second-order) result of the step doubling.
     max_step : largest step, in strain γ̇Δt.
     initial_step, min_step : first step and step floor, in strain (below the floor: error).
     closure_fraction : largest fraction of (max(h, 0) + closure_guard) a pair gap may close in
@@ -43,6 +47,9 @@ class DemOptions:
 
     integrator: str = "implicit"
     tol: float = 1e-4
+    rtol: float = 0.02
+    gap_floor: float | None = None
+    extrapolate: bool = True
     max_step: float = 0.1
     initial_step: float = 1e-3
     min_step: float = 1e-13
@@ -59,8 +66,13 @@ class DemOptions:
     def __post_init__(self) -> None:
         if self.integrator not in ("implicit", "explicit"):
             raise ValueError(f"integrator: must be 'implicit' or 'explicit', got {self.integrator!r}")
+        if self.gap_floor is not None and not (
+            math.isfinite(self.gap_floor) and self.gap_floor > 0
+        ):
+            raise ValueError(f"gap_floor: must be None or a finite number > 0, got {self.gap_floor}")
         for name in (
             "tol",
+            "rtol",
             "max_step",
             "initial_step",
             "min_step",
@@ -84,10 +96,11 @@ class DemOptions:
             raise ValueError(f"max_steps: must be >= 1, got {self.max_steps}")
 
     def refined(self, factor: float = 0.5) -> DemOptions:
-        """Options with the step tolerances (tol, max_step, closure_fraction) scaled by factor."""
+        """Options with the step tolerances (tol, rtol, max_step, closure_fraction) scaled."""
         return replace(
             self,
             tol=self.tol * factor,
+            rtol=self.rtol * factor,
             max_step=self.max_step * factor,
             closure_fraction=self.closure_fraction * factor,
         )
@@ -95,10 +108,14 @@ class DemOptions:
     def to_dict(self) -> dict:
         return asdict(self)
 
-    def _core(self, radius: float) -> dict[str, float]:
+    def _core(self, radius: float, lubrication_cutoff: float) -> dict[str, float]:
         """Internal units for the engine: lengths in radii."""
+        floor = lubrication_cutoff if self.gap_floor is None else self.gap_floor
         return {
             "tol": float(self.tol),
+            "rtol": float(self.rtol),
+            "gap_floor": floor / radius,
+            "extrapolate": 1.0 if self.extrapolate else 0.0,
             "max_step": float(self.max_step),
             "initial_step": float(self.initial_step),
             "min_step": float(self.min_step),
@@ -235,7 +252,7 @@ def simulate_encounter(
         raise ValueError(f"psi: need two finite surface potentials (V), got {psi!r}")
     out = _core.dem_encounter(
         core_params(params),
-        options._core(a),
+        options._core(a, float(params.lubrication_cutoff)),
         options.integrator,
         psi,
         np.ascontiguousarray(pi / a),

@@ -16,8 +16,9 @@
 //! Step control: (a) no pair closes more than `closure_fraction` of (max(h, 0) + closure_guard)
 //! in a step (no tunnelling through the barrier or into overlap); (b) Δt ≤ `max_step`;
 //! (c) local error by step doubling (one step of Δt against two of Δt/2, hydrodynamics
-//! re-assembled at the midpoint), accepted if ‖x_Δt − x_Δt/2,Δt/2‖∞ ≤ `tol`; the two half steps
-//! are kept.
+//! re-assembled at the midpoint): ‖x_Δt − x_Δt/2,Δt/2‖∞ ≤ `tol` and, for every pair not in
+//! contact, the gap error ≤ `rtol`·(max(h,0) + `gap_floor`); the result is the locally
+//! extrapolated 2 x_Δt/2,Δt/2 − x_Δt (second order), unless `extrapolate` is off.
 
 use std::time::Instant;
 
@@ -74,6 +75,13 @@ pub struct DemOptions {
     pub integrator: Integrator,
     /// Local error tolerance per step (radii), step doubling.
     pub tol: f64,
+    /// Relative tolerance on the gap of every pair not in contact: the gap error of a step must
+    /// stay below rtol · (max(h, 0) + gap_floor).
+    pub rtol: f64,
+    /// Gap floor of the relative criterion (radii), e.g. the lubrication cutoff δ/a.
+    pub gap_floor: f64,
+    /// Use the locally extrapolated (second-order) result 2 x_{h/2,h/2} − x_h.
+    pub extrapolate: bool,
     /// Largest step (strain γ̇Δt).
     pub max_step: f64,
     /// First step (strain).
@@ -103,6 +111,9 @@ impl Default for DemOptions {
         Self {
             integrator: Integrator::Implicit,
             tol: 1e-4,
+            rtol: 0.02,
+            gap_floor: 2e-4, // δ = 0.1 nm at a = 500 nm
+            extrapolate: true,
             max_step: 0.1,
             initial_step: 1e-3,
             min_step: 1e-13,
@@ -129,6 +140,8 @@ impl DemOptions {
             }
         };
         pos("tol", self.tol)?;
+        pos("rtol", self.rtol)?;
+        pos("gap_floor", self.gap_floor)?;
         pos("max_step", self.max_step)?;
         pos("initial_step", self.initial_step)?;
         pos("min_step", self.min_step)?;
@@ -311,6 +324,39 @@ fn closure_ratio(x0: &[Vec3], x1: &[Vec3], frac: f64, guard: f64) -> f64 {
     worst
 }
 
+/// Normalised local error (accept if ≤ 1) of the step x → x_h against x → x_{h/2,h/2}:
+/// max of ‖x_h − x_{h/2,h/2}‖∞ / tol and, for every pair not in contact, the error of its gap
+/// |e·(δ_p − δ_q)| / (rtol (max(h, 0) + gap_floor)) — near contact the gap itself must be
+/// resolved, an absolute tolerance alone would let the lubrication layer be skipped.
+fn error_norm(x0: &[Vec3], full: &[Vec3], half: &[Vec3], opts: &DemOptions) -> f64 {
+    let n = x0.len();
+    let d: Vec<Vec3> = full.iter().zip(half).map(|(a, b)| sub(*a, *b)).collect();
+    let mut err: f64 = 0.0;
+    for dp in &d {
+        for c in dp {
+            err = err.max(c.abs() / opts.tol);
+        }
+    }
+    for p in 0..n {
+        for q in (p + 1)..n {
+            let r = sub(half[p], half[q]);
+            let rn = norm(r);
+            let h = (rn - 2.0).min(norm(sub(x0[p], x0[q])) - 2.0);
+            if h <= opts.contact_gap {
+                continue;
+            }
+            let scale = opts.rtol * (h.max(0.0) + opts.gap_floor);
+            if scale >= opts.tol {
+                continue; // the absolute tolerance is the tighter one
+            }
+            let e = sub(d[p], d[q]);
+            let eh = (e[0] * r[0] + e[1] * r[1] + e[2] * r[2]) / rn;
+            err = err.max(eh.abs() / scale);
+        }
+    }
+    err
+}
+
 /// Smallest gap over all pairs with particles from different clusters (first `n_i` are cluster i)
 /// and smallest gap over all pairs.
 fn min_gaps(x: &[Vec3], n_i: usize) -> (f64, f64) {
@@ -427,17 +473,23 @@ pub fn run<M: Mobility, F: PairForce>(
             let full = euler_step(mob, &a0, model, &x, types, h, opts.integrator)?;
             let a_mid = mob.assemble(&half1)?;
             let half2 = euler_step(mob, &a_mid, model, &half1, types, 0.5 * h, opts.integrator)?;
-            let c2 = closure_ratio(&half1, &half2, opts.closure_fraction, opts.closure_guard);
+            let err = error_norm(&x, &full, &half2, opts);
+            // Local extrapolation: 2·x_{h/2,h/2} − x_h is second order (the linearly implicit
+            // Euler map has an error expansion in powers of Δt for any fixed W).
+            let xn: Vec<Vec3> = if opts.extrapolate {
+                half2
+                    .iter()
+                    .zip(full.iter())
+                    .map(|(a, b)| [2.0 * a[0] - b[0], 2.0 * a[1] - b[1], 2.0 * a[2] - b[2]])
+                    .collect()
+            } else {
+                half2
+            };
+            let c2 = closure_ratio(&x, &xn, opts.closure_fraction, opts.closure_guard);
             if c2 > 1.0 {
-                return Ok((half2, f64::INFINITY, Some(c2), c2));
+                return Ok((xn, f64::INFINITY, Some(c2), c2));
             }
-            let mut err: f64 = 0.0;
-            for (a, b) in full.iter().zip(half2.iter()) {
-                for c in 0..3 {
-                    err = err.max((a[c] - b[c]).abs());
-                }
-            }
-            Ok((half2, err, None, c1.max(c2)))
+            Ok((xn, err, None, c1.max(c2)))
         })();
         let factor = match trial {
             Err(e) => {
@@ -449,10 +501,10 @@ pub fn run<M: Mobility, F: PairForce>(
                     last_err = format!("closure rule violated by a factor {c:.3}");
                     rej_c += 1;
                     (0.5 / c).clamp(0.05, 0.5)
-                } else if err > opts.tol {
-                    last_err = format!("error estimate {err:.3e} > tol {}", opts.tol);
+                } else if err > 1.0 {
+                    last_err = format!("error estimate {err:.3e} × tolerance");
                     rej_e += 1;
-                    (0.9 * (opts.tol / err).sqrt()).clamp(0.1, 0.5)
+                    (0.9 / err.sqrt()).clamp(0.1, 0.5)
                 } else {
                     let (_, all) = min_gaps(&xn, n_i);
                     if all < -opts.overlap_tolerance {
@@ -469,7 +521,7 @@ pub fn run<M: Mobility, F: PairForce>(
                         min_dt = min_dt.min(h);
                         max_dt = max_dt.max(h);
                         let mut grow = if err > 0.0 {
-                            (0.9 * (opts.tol / err).sqrt()).clamp(0.2, 2.0)
+                            (0.9 / err.sqrt()).clamp(0.2, 2.0)
                         } else {
                             2.0
                         };

@@ -59,6 +59,9 @@ fn build_model(
     let dem = DemOptions {
         integrator,
         tol: get(options, "tol")?,
+        rtol: get(options, "rtol")?,
+        gap_floor: get(options, "gap_floor")?,
+        extrapolate: get(options, "extrapolate")? != 0.0,
         max_step: get(options, "max_step")?,
         initial_step: get(options, "initial_step")?,
         min_step: get(options, "min_step")?,
