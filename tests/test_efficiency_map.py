@@ -85,20 +85,6 @@ def test_invalid_arguments(phys):
         evaluate_nodes(float("nan"), 0.0, [1.0], [1.0], phys)
 
 
-def test_no_force_near_head_on_starts_touch(phys):
-    """SPEC §5: with δ = 0.1 nm and no colloidal force (Ψ = 0, A_H = 0), the frozen lubrication
-    lets the straining flow close the last gap for near head-on starts. Record which nodes touch
-    (6×6 grid) and check they are only the near head-on ones."""
-    bare = replace(phys, hamaker=0.0)
-    m = ha.efficiency_map(0.0, 0.0, bare, grid=6, threads=2)
-    agg = m.table.filter(pl.col("outcome") == "aggregated")
-    print("touching nodes (x, y):", list(zip(agg["x"].to_list(), agg["y"].to_list())))
-    r = np.hypot(agg["x"].to_numpy(), agg["y"].to_numpy())
-    assert agg.height >= 1
-    assert np.all(r < 1.0)
-    assert m.efficiency < 0.05
-
-
 def test_efficiency_curve_table(phys):
     df = ha.efficiency_curve([0.04], like=True, params=phys, grid=4, threads=2)
     assert df.columns[:4] == ["psi", "psi_alpha", "psi_beta", "like"]

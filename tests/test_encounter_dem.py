@@ -74,32 +74,28 @@ def test_explicit_and_implicit_agree_on_softened_contact(phys):
 
 
 def test_halving_tolerances_keeps_outcomes_and_structures(phys):
-    """Convergence (SPEC §4): nodes near the ±40 mV capture boundary at x = 0.3a (the boundary
-    is near y ≈ 0.9a, see test_efficiency_map), default vs halved tolerances."""
+    """Convergence (SPEC §4): nodes within 0.08a of the ±40 mV capture boundary at x = 0.3a
+    (y_b = 1.781a, test_encounter_trajectory), default vs halved tolerances."""
     base = DemOptions(restructure_strain=2.0)
     fine = base.refined(0.5)
-    for y in (0.75, 0.85, 0.95, 1.05):
+    for y in (1.70, 1.76, 1.80, 1.86):
         pi, pj = _pair(0.3, y)
         r1 = simulate_encounter(pi, pj, "A", "B", phys, base)
         r2 = simulate_encounter(pi, pj, "A", "B", phys, fine)
         assert r1.outcome == r2.outcome, (y, r1, r2)
         if r1.outcome == "aggregated":
             # Contact strain within 1e-3 relative; the doublet keeps its bond length (2% of the
-            # 0.53 nm overlap) and its orientation after the restructuring strain agrees to
-            # 1e-2 a (first-order method: the global phase error scales with the step), and the
-            # difference shrinks under a further halving.
+            # 0.53 nm overlap) and its position after the restructuring strain agrees to 1e-3 a.
             assert r1.contact_strain == pytest.approx(r2.contact_strain, rel=1e-3)
             g1 = np.linalg.norm(r1.positions_j[0] - r1.positions_i[0]) - 2 * A
             g2 = np.linalg.norm(r2.positions_j[0] - r2.positions_i[0]) - 2 * A
             assert g1 == pytest.approx(g2, rel=0.02)
             d12 = np.abs((r1.positions_j - r2.positions_j) / A).max()
-            assert d12 < 1e-2, (y, d12)
-            r3 = simulate_encounter(pi, pj, "A", "B", phys, base.refined(0.25))
-            d23 = np.abs((r2.positions_j - r3.positions_j) / A).max()
-            assert d23 < d12, (y, d12, d23)
+            assert d12 < 1e-3, (y, d12)
         else:
-            d = np.abs((r1.positions_j - r2.positions_j) / A).max()
-            assert d < 1e-2, (y, d)
+            # The run ends at the first step past the mirror plane, so final positions differ
+            # by up to a step; the closest approach is the structural quantity: within 2%.
+            assert r1.min_gap == pytest.approx(r2.min_gap, rel=0.02), y
 
 
 def test_nan_input_raises_value_error_naming_the_argument(phys):

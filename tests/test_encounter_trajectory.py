@@ -1,5 +1,7 @@
 """DEM against the independent two-sphere trajectory analysis (SPEC §5, Batchelor–Green)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from _bg_trajectory import (
@@ -77,3 +79,28 @@ def test_capture_boundary_position(phys):
     yb_dem = 0.5 * (lo + hi)
     print(f"capture boundary at x = {x}: DEM y = {yb_dem:.4f}, trajectory y = {yb_ref:.4f}")
     assert abs(yb_dem - yb_ref) < 0.01
+
+
+def test_no_force_near_head_on_starts_touch(phys):
+    """SPEC §5: with δ = 0.1 nm and no colloidal force (Ψ = 0, A_H = 0) the frozen lubrication
+    lets the straining flow close the last gap for near head-on starts. On the 4×4 cell centres
+    of the 20×20 grid nearest the origin, report which nodes touch; the DEM and the trajectory
+    analysis must agree node by node, and the near head-on node (0.06, 0.06) touches."""
+    bare = replace(phys, hamaker=0.0)
+    c = (np.arange(4) + 0.5) * 0.12
+    nodes = [(x, y) for y in c for x in c]
+    xs, ys = zip(*nodes)
+    dem = evaluate_nodes(0.0, 0.0, xs, ys, bare, threads=2)
+    touched = []
+    for (x, y), o, g in zip(nodes, dem["outcome"].to_list(), dem["min_gap"].to_list()):
+        ref, _, sol = trajectory(x, y, 0.0, 0.0, bare)
+        g_ref = np.linalg.norm(sol.y, axis=0).min() - 2.0
+        assert o == ref, (x, y, o, ref, g, g_ref)
+        if o == "aggregated":
+            touched.append((x, y))
+        else:
+            # Smallest gap of the passing trajectories agrees to 10% or 0.01 nm (2e-5 a; gaps
+            # below δ = 2e-4 a close at the frozen lubrication rate).
+            assert g == pytest.approx(g_ref, rel=0.1, abs=2e-5), (x, y)
+    print("touching nodes without any force (x, y):", touched)
+    assert (0.06, 0.06) in touched
