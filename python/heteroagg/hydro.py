@@ -138,7 +138,11 @@ def velocities(
     g = float(shear_rate)
     if not np.isfinite(g):
         raise ValueError(f"shear_rate: must be finite, got {shear_rate!r}")
-    delta = 2e-4 * a if lubrication_cutoff is None else _positive("lubrication_cutoff", lubrication_cutoff)
+    delta = (
+        2e-4 * a
+        if lubrication_cutoff is None
+        else _positive("lubrication_cutoff", lubrication_cutoff)
+    )
     x = pos / a
     if n > 1:
         diff = x[:, None, :] - x[None, :, :]
