@@ -180,6 +180,64 @@ pub fn pair_resistance(sc: &PairScalars, d: [f64; 3]) -> [[f64; 22]; 22] {
     r
 }
 
+/// The 12×12 (F,T) ← (U,Ω) part of `pair_resistance` (pair ordering [U₁,Ω₁,U₂,Ω₂]).
+pub fn pair_resistance_fu(sc: &PairScalars, d: [f64; 3]) -> [[f64; 12]; 12] {
+    let mut r = [[0.0; 12]; 12];
+    let (ka, kb, kc) = (6.0 * PI, 4.0 * PI, 8.0 * PI);
+    for row in 0..2 {
+        let n = if row == 0 { d } else { [-d[0], -d[1], -d[2]] };
+        for col in 0..2 {
+            let (xa, ya, yb, xc, yc) = if col == row {
+                (sc.x11a, sc.y11a, sc.y11b, sc.x11c, sc.y11c)
+            } else {
+                (sc.x12a, sc.y12a, sc.y12b, sc.x12c, sc.y12c)
+            };
+            let (ri, ci) = (6 * row, 6 * col);
+            for i in 0..3 {
+                for j in 0..3 {
+                    let dij = if i == j { 1.0 } else { 0.0 };
+                    let nn = n[i] * n[j];
+                    r[ri + i][ci + j] = ka * (xa * nn + ya * (dij - nn));
+                    r[ri + 3 + i][ci + 3 + j] = kc * (xc * nn + yc * (dij - nn));
+                }
+            }
+            let bb = kb * yb;
+            let bmat = [
+                [0.0, bb * n[2], -bb * n[1]],
+                [-bb * n[2], 0.0, bb * n[0]],
+                [bb * n[1], -bb * n[0], 0.0],
+            ];
+            for i in 0..3 {
+                for j in 0..3 {
+                    r[ri + 3 + i][ci + j] = bmat[i][j];
+                    r[ci + j][ri + 3 + i] = bmat[i][j];
+                }
+            }
+        }
+    }
+    r
+}
+
+/// (F, T) of both spheres from the pair's (F,T) ← E coupling applied to a uniform strain E
+/// (symmetric traceless 3×3), in closed form: for row sphere a with n = d from a to its partner,
+/// F_a = 4π[(X11G − X12G)(n·E·n) n + (Y11G − Y12G)(2E·n − 2(n·E·n) n)],
+/// T_a = 16π (Y11H + Y12H) n × (E·n). Returns [F₁, T₁, F₂, T₂].
+pub fn pair_fe_strain(sc: &PairScalars, d: [f64; 3], e: &[[f64; 3]; 3]) -> [f64; 12] {
+    let mut out = [0.0; 12];
+    for row in 0..2 {
+        let n = if row == 0 { d } else { [-d[0], -d[1], -d[2]] };
+        let en: [f64; 3] = std::array::from_fn(|i| (0..3).map(|j| e[i][j] * n[j]).sum());
+        let nen = en[0] * n[0] + en[1] * n[1] + en[2] * n[2];
+        let (gx, gy) = (sc.x11g - sc.x12g, sc.y11g - sc.y12g);
+        let nxen = cross3(&n, &en);
+        for k in 0..3 {
+            out[6 * row + k] = 4.0 * PI * (gx * nen * n[k] + gy * (2.0 * en[k] - 2.0 * nen * n[k]));
+            out[6 * row + 3 + k] = 16.0 * PI * (sc.y11h + sc.y12h) * nxen[k];
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::far_field::{pair_grand_mobility, read_pair_scalars, spd_inverse};
@@ -220,6 +278,27 @@ mod tests {
         let back = read_pair_scalars(&pair_resistance(&sc, [1.0, 0.0, 0.0])).to_array();
         for (k, v) in sc.to_array().iter().enumerate() {
             assert!((back[k] - v).abs() < 1e-13, "{}", PairScalars::NAMES[k]);
+        }
+    }
+
+    #[test]
+    fn fu_and_strain_helpers_match_full_pair_matrix() {
+        use super::super::far_field::sym_to_v5;
+        let sc = PairScalars::from_array(std::array::from_fn(|k| {
+            0.2 + 0.31 * k as f64 - 0.013 * (k * k) as f64
+        }));
+        let d = [0.48, -0.6, 0.64];
+        let full = pair_resistance(&sc, d);
+        let fu = pair_resistance_fu(&sc, d);
+        let e = [[0.3, 0.1, -0.2], [0.1, -0.5, 0.4], [-0.2, 0.4, 0.2]];
+        let e5 = sym_to_v5(&e);
+        let fe = pair_fe_strain(&sc, d, &e);
+        for i in 0..12 {
+            for j in 0..12 {
+                assert!((full[i][j] - fu[i][j]).abs() < 1e-13);
+            }
+            let want: f64 = (12..22).map(|j| full[i][j] * e5[(j - 12) % 5]).sum();
+            assert!((fe[i] - want).abs() < 1e-12, "{i}: {} vs {want}", fe[i]);
         }
     }
 

@@ -1,18 +1,18 @@
 //! FTS Stokesian dynamics: assembly of the grand resistance and the mobility solve
 //! (SPEC §2; `reference/fts_assembly.md` §4).
 //!
-//! R = (M∞)⁻¹ + Σ_pairs (R2B,exact − R2B,∞). Only the blocks the solve needs are formed:
+//! R = (M∞)⁻¹ + Σ_pairs (R2B,exact − R2B,∞). The full 11N inverse is never formed:
 //!
-//! * M∞ is assembled (lower triangle) in the order [S₁…S_N | F₁,T₁…F_N,T_N] and Cholesky-factored,
-//!   M∞ = L Lᵀ with L = [[L₁₁, 0], [L₂₁, L₂₂]]. Then L₁₁L₁₁ᵀ = M_ss, L₂₁ = M_us L₁₁⁻ᵀ and
-//!   L₂₂L₂₂ᵀ = Sc = M_uu − M_us M_ss⁻¹ M_su (the Schur complement).
-//! * (M∞⁻¹)_FU = Sc⁻¹ = L₂₂⁻ᵀL₂₂⁻¹ (formed explicitly, 6N×6N) and
-//!   (M∞⁻¹)_FE = −Sc⁻¹ M_us M_ss⁻¹ = −Sc⁻¹ L₂₁ L₁₁⁻¹, applied only to the imposed strain.
-//! * R_FU = Sc⁻¹ + L_FU (lubrication pair blocks) is stored; R_FE ε is applied at solve time
-//!   (two triangular solves and one product, O(N²)).
-//! * `solve`: (R_FU + K) V = (F, T) + R_FE ε by Cholesky (LU if R_FU + K is not SPD).
+//! * M∞ = [[M_uu, M_us], [M_su, M_ss]] (rows U,Ω | E; cols F,T | S). With M_ss = L₁₁L₁₁ᵀ
+//!   (Cholesky, 5N) and X = L₁₁⁻¹ M_su, the Schur complement Sc = M_uu − XᵀX (rank update) gives
+//!   (M∞⁻¹)_FU = Sc⁻¹ and (M∞⁻¹)_FE = −Sc⁻¹ M_us M_ss⁻¹ = −Sc⁻¹ Xᵀ L₁₁⁻¹.
+//! * (Sc⁻¹ + L + K) V = (F,T) + R_FE ε is multiplied by Sc:
+//!   (I + Sc (L + K)) V = Sc [(F,T) + L_FE ε] − Xᵀ L₁₁⁻¹ ε, one 6N LU. Sc·(sparse) is cheap for
+//!   the pairs with s < `NEAR_SEPARATION`, which enter the LU; the small corrections of the
+//!   pairs up to the taper end are added by fixed-point iteration on that LU (contraction
+//!   ≪ 1), converged to `REFINE_TOL`; if it does not converge, all pairs enter the LU.
 //! * Stresslets (§4.3): with w = Sc⁻¹(V + M_us M_ss⁻¹ ε) = (F,T) + L_FE ε − (L_FU + K) V,
-//!   S^H = R_SE ε − R_SU V = L₁₁⁻ᵀ(L₁₁⁻¹ ε + L₂₁ᵀ w) + L_SE ε − L_SU V.
+//!   S^H = R_SE ε − R_SU V = L₁₁⁻ᵀ(L₁₁⁻¹ ε + X w) + L_SE ε − L_SU V.
 //!
 //! Internal units: a = 1, μ = 1 (API_CONTRACTS.md). Shear u∞ = γ̇ y e_z, ω∞ = (γ̇/2) e_x,
 //! v(E∞) = (0, 0, 0, γ̇/√2, 0) per sphere (§4.4).
@@ -22,11 +22,15 @@
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt;
 use faer::linalg::lu::partial_pivoting as plu;
+use faer::linalg::matmul::triangular::BlockStructure;
 use faer::linalg::triangular_solve as trsv;
-use faer::{Accum, Mat, MatMut, MatRef, Par};
+use faer::reborrow::ReborrowMut;
+use faer::{Accum, Mat, MatMut, Par};
 
 use super::far_field::{cross3, pair_mobility, sym_to_v5, v5_to_sym, SELF_A, SELF_C, SELF_M};
-use super::lubrication::{correction_scalars, pair_resistance};
+use super::lubrication::{
+    correction_scalars, pair_fe_strain, pair_resistance, pair_resistance_fu, TAPER_END,
+};
 use super::two_sphere::PairScalars;
 use crate::error::{HeteroaggError, Result};
 
@@ -64,14 +68,24 @@ pub struct Velocities {
     pub omega: Vec<[f64; 3]>,
 }
 
-/// A pair that carries a lubrication correction: spheres p < q, unit vector d from p to q and
-/// the tapered difference scalars.
+/// Pairs with s < NEAR_SEPARATION enter the factorised operator directly; the smaller
+/// corrections of pairs NEAR_SEPARATION ≤ s < TAPER_END are applied by fixed-point
+/// (Richardson) iteration on the same factorisation, converged to `REFINE_TOL`.
+pub const NEAR_SEPARATION: f64 = 3.0;
+/// Relative convergence tolerance of the far-pair iteration (max-norm of the update / of V).
+pub const REFINE_TOL: f64 = 1e-13;
+const REFINE_MAX_ITER: usize = 60;
+
+/// A pair that carries a lubrication correction: spheres p < q, unit vector d from p to q, the
+/// tapered difference scalars and their 12×12 (F,T) ← (U,Ω) block.
 #[derive(Debug, Clone, Copy)]
 struct LubPair {
     p: usize,
     q: usize,
     d: [f64; 3],
     sc: PairScalars,
+    fu: [[f64; 12]; 12],
+    near: bool,
 }
 
 /// Grand resistance of one configuration (only the parts the solve needs).
@@ -79,10 +93,12 @@ pub struct Resistance {
     n: usize,
     par: Par,
     positions: Vec<[f64; 3]>,
-    /// Cholesky factor of the permuted M∞ (11N, lower triangle valid).
-    chol: Mat<f64>,
-    /// R_FU = Sc⁻¹ + L_FU (6N×6N, full symmetric).
-    rfu: Mat<f64>,
+    /// Cholesky factor L₁₁ of M_ss (5N, lower).
+    l11: Mat<f64>,
+    /// X = L₁₁⁻¹ M_su (5N×6N); M_us M_ss⁻¹ = Xᵀ L₁₁⁻¹.
+    x: Mat<f64>,
+    /// Schur complement Sc = M_uu − XᵀX = ((M∞⁻¹)_FU)⁻¹ (6N, full symmetric).
+    sc: Mat<f64>,
     lub: Vec<LubPair>,
 }
 
@@ -107,48 +123,78 @@ fn check_vectors(name: &str, v: &[[f64; 3]], n: usize) -> Result<()> {
     Ok(())
 }
 
-/// Assemble the lower triangle of the permuted M∞ into `m` (11N×11N, zeroed).
-fn assemble_mobility(positions: &[[f64; 3]], mut m: MatMut<'_, f64>) {
+/// Fill the columns of column sphere β of M_uu (lower: rows α ≥ β), M_su (all rows) and M_ss
+/// (lower) from the §1.3 blocks with r = x_α − x_β.
+fn fill_column_sphere(
+    positions: &[[f64; 3]],
+    beta: usize,
+    mut muu: MatMut<'_, f64>,
+    mut msu: MatMut<'_, f64>,
+    mut mss: MatMut<'_, f64>,
+) {
     let n = positions.len();
-    let so = 5 * n; // offset of the U/Ω block
-    for a in 0..n {
-        for b in 0..5 {
-            m[(5 * a + b, 5 * a + b)] = SELF_M;
-        }
-        for k in 0..3 {
-            m[(so + 6 * a + k, so + 6 * a + k)] = SELF_A;
-            m[(so + 6 * a + 3 + k, so + 6 * a + 3 + k)] = SELF_C;
-        }
+    for k in 0..3 {
+        muu[(6 * beta + k, k)] = SELF_A;
+        muu[(6 * beta + 3 + k, 3 + k)] = SELF_C;
     }
-    // Column sphere β, row sphere α > β; r = x_α − x_β. Column-major: loop columns outermost.
-    for beta in 0..n {
-        for alpha in beta + 1..n {
-            let r = std::array::from_fn(|k| positions[alpha][k] - positions[beta][k]);
-            let pm = pair_mobility(r);
-            // E_α ← S_β (m, symmetric)
-            for c in 0..5 {
-                for b in 0..5 {
-                    m[(5 * alpha + b, 5 * beta + c)] = pm.m[b][c];
-                }
+    for b in 0..5 {
+        mss[(5 * beta + b, b)] = SELF_M;
+    }
+    for alpha in 0..n {
+        if alpha == beta {
+            continue;
+        }
+        let r = std::array::from_fn(|k| positions[alpha][k] - positions[beta][k]);
+        let pm = pair_mobility(r);
+        // E_α ← F_β = −G̃ᵀ, E_α ← T_β = +H̃ᵀ (§1.4, T4)
+        for i in 0..3 {
+            for b in 0..5 {
+                msu[(5 * alpha + b, i)] = -pm.gt[i][b];
+                msu[(5 * alpha + b, 3 + i)] = pm.ht[i][b];
             }
-            // U,Ω_α ← S_β (G̃, H̃ with r = x_α − x_β) and U,Ω_β ← S_α (−G̃, +H̃: odd/even, §1.4)
-            for c in 0..5 {
-                for i in 0..3 {
-                    m[(so + 6 * alpha + i, 5 * beta + c)] = pm.gt[i][c];
-                    m[(so + 6 * alpha + 3 + i, 5 * beta + c)] = pm.ht[i][c];
-                    m[(so + 6 * beta + i, 5 * alpha + c)] = -pm.gt[i][c];
-                    m[(so + 6 * beta + 3 + i, 5 * alpha + c)] = pm.ht[i][c];
-                }
-            }
-            // U,Ω_α ← F,T_β
+        }
+        if alpha > beta {
             for j in 0..3 {
                 for i in 0..3 {
-                    m[(so + 6 * alpha + i, so + 6 * beta + j)] = pm.a[i][j];
-                    m[(so + 6 * alpha + i, so + 6 * beta + 3 + j)] = pm.bt[i][j];
-                    m[(so + 6 * alpha + 3 + i, so + 6 * beta + j)] = pm.bt[i][j];
-                    m[(so + 6 * alpha + 3 + i, so + 6 * beta + 3 + j)] = pm.c[i][j];
+                    muu[(6 * alpha + i, j)] = pm.a[i][j];
+                    muu[(6 * alpha + i, 3 + j)] = pm.bt[i][j];
+                    muu[(6 * alpha + 3 + i, j)] = pm.bt[i][j];
+                    muu[(6 * alpha + 3 + i, 3 + j)] = pm.c[i][j];
                 }
             }
+            for c in 0..5 {
+                for b in 0..5 {
+                    mss[(5 * alpha + b, c)] = pm.m[b][c];
+                }
+            }
+        }
+    }
+}
+
+fn assemble_mobility(
+    positions: &[[f64; 3]],
+    parallel: bool,
+    mut muu: MatMut<'_, f64>,
+    mut msu: MatMut<'_, f64>,
+    mut mss: MatMut<'_, f64>,
+) {
+    let n = positions.len();
+    if parallel {
+        use rayon::prelude::*;
+        muu.par_col_chunks_mut(6)
+            .zip(msu.par_col_chunks_mut(6))
+            .zip(mss.par_col_chunks_mut(5))
+            .enumerate()
+            .for_each(|(beta, ((a, b), c))| fill_column_sphere(positions, beta, a, b, c));
+    } else {
+        for beta in 0..n {
+            fill_column_sphere(
+                positions,
+                beta,
+                muu.rb_mut().submatrix_mut(0, 6 * beta, 6 * n, 6),
+                msu.rb_mut().submatrix_mut(0, 6 * beta, 5 * n, 6),
+                mss.rb_mut().submatrix_mut(0, 5 * beta, 5 * n, 5),
+            );
         }
     }
 }
@@ -175,9 +221,16 @@ fn mirror_lower(mut a: MatMut<'_, f64>) {
     }
 }
 
+/// 6×6 blocks (row sphere, block) of L_near + K, grouped by column sphere.
+type ColumnBlocks = Vec<Vec<(usize, [[f64; 6]; 6])>>;
+
+fn mat_col(m: &Mat<f64>, j: usize) -> &[f64] {
+    m.col(j).try_as_col_major().expect("contiguous").as_slice()
+}
+
 impl Resistance {
-    /// Assemble R at `positions` (radii). Errors on NaN/inf or coincident spheres
-    /// (s < 1: overlap by more than a radius).
+    /// Assemble R at `positions` (radii). Errors on NaN/inf or grossly overlapping spheres
+    /// (s < 1).
     pub fn assemble(positions: &[[f64; 3]], opts: &HydroOptions) -> Result<Self> {
         let n = positions.len();
         if n == 0 {
@@ -191,8 +244,7 @@ impl Resistance {
             ));
         }
         let par = par_of(opts);
-        // Lubrication pairs.
-        let mut lub = Vec::new();
+        let mut cand = Vec::new();
         for p in 0..n {
             for q in p + 1..n {
                 let dx: [f64; 3] = std::array::from_fn(|k| positions[q][k] - positions[p][k]);
@@ -203,56 +255,75 @@ impl Resistance {
                         format!("spheres {p} and {q} overlap by more than a radius (r = {s} a)"),
                     ));
                 }
-                if let Some(sc) = correction_scalars(s, opts.lubrication_cutoff) {
-                    lub.push(LubPair {
-                        p,
-                        q,
-                        d: [dx[0] / s, dx[1] / s, dx[2] / s],
-                        sc,
-                    });
+                if s < TAPER_END {
+                    cand.push((p, q, s, [dx[0] / s, dx[1] / s, dx[2] / s]));
                 }
             }
         }
+        let cutoff = opts.lubrication_cutoff;
+        let make = |&(p, q, s, d): &(usize, usize, f64, [f64; 3])| {
+            correction_scalars(s, cutoff).map(|sc| LubPair {
+                p,
+                q,
+                d,
+                sc,
+                fu: pair_resistance_fu(&sc, d),
+                near: s < NEAR_SEPARATION,
+            })
+        };
+        let lub: Vec<LubPair> = if opts.parallel {
+            use rayon::prelude::*;
+            cand.par_iter().filter_map(make).collect()
+        } else {
+            cand.iter().filter_map(make).collect()
+        };
+
         let (n5, n6) = (5 * n, 6 * n);
-        let mut chol = Mat::<f64>::zeros(11 * n, 11 * n);
-        assemble_mobility(positions, chol.as_mut());
-        let mut mem = MemBuffer::new(
-            llt::factor::cholesky_in_place_scratch::<f64>(11 * n, par, Default::default())
-                .or(llt::inverse::inverse_scratch::<f64>(n6, par)),
+        let mut sc = Mat::<f64>::zeros(n6, n6);
+        let mut x = Mat::<f64>::zeros(n5, n6);
+        let mut l11 = Mat::<f64>::zeros(n5, n5);
+        assemble_mobility(
+            positions,
+            opts.parallel,
+            sc.as_mut(),
+            x.as_mut(),
+            l11.as_mut(),
         );
-        let stack = MemStack::new(&mut mem);
+        let mut mem = MemBuffer::new(llt::factor::cholesky_in_place_scratch::<f64>(
+            n5,
+            par,
+            Default::default(),
+        ));
         llt::factor::cholesky_in_place(
-            chol.as_mut(),
+            l11.as_mut(),
             Default::default(),
             par,
-            stack,
+            MemStack::new(&mut mem),
             Default::default(),
         )
         .map_err(|e| {
             HeteroaggError::numerical("far-field mobility", format!("Cholesky failed: {e}"))
         })?;
-        let mut rfu = Mat::<f64>::zeros(n6, n6);
-        let l22 = chol.as_ref().submatrix(n5, n5, n6, n6);
-        llt::inverse::inverse(rfu.as_mut(), l22, par, stack);
-        mirror_lower(rfu.as_mut());
-
-        // Lubrication: R_FU += L_FU.
-        for lp in &lub {
-            let r = pair_resistance(&lp.sc, lp.d);
-            for i in 0..12 {
-                let (_, gi) = pair_to_global(lp.p, lp.q, i);
-                for j in 0..12 {
-                    let (_, gj) = pair_to_global(lp.p, lp.q, j);
-                    rfu[(gi, gj)] += r[i][j];
-                }
-            }
-        }
+        trsv::solve_lower_triangular_in_place(l11.as_ref(), x.as_mut(), par);
+        faer::linalg::matmul::triangular::matmul(
+            sc.as_mut(),
+            BlockStructure::TriangularLower,
+            Accum::Add,
+            x.as_ref().transpose(),
+            BlockStructure::Rectangular,
+            x.as_ref(),
+            BlockStructure::Rectangular,
+            -1.0,
+            par,
+        );
+        mirror_lower(sc.as_mut());
         Ok(Self {
             n,
             par,
             positions: positions.to_vec(),
-            chol,
-            rfu,
+            l11,
+            x,
+            sc,
             lub,
         })
     }
@@ -267,14 +338,42 @@ impl Resistance {
         self.n == 0
     }
 
-    /// R_FU (6N×6N, layout [F₁,T₁,…] × [U₁,Ω₁,…]).
-    pub fn r_fu(&self) -> MatRef<'_, f64> {
-        self.rfu.as_ref()
-    }
-
     /// Number of pairs carrying a lubrication correction.
     pub fn n_lubricated_pairs(&self) -> usize {
         self.lub.len()
+    }
+
+    /// R_FU = (M∞⁻¹)_FU + L_FU as a dense 6N×6N matrix (layout [F₁,T₁,…] × [U₁,Ω₁,…]).
+    /// Diagnostic: the solver itself never forms it (O(N³) extra).
+    pub fn r_fu_dense(&self) -> Mat<f64> {
+        let n6 = 6 * self.n;
+        let mut chol = self.sc.clone();
+        let mut mem = MemBuffer::new(
+            llt::factor::cholesky_in_place_scratch::<f64>(n6, self.par, Default::default())
+                .or(llt::inverse::inverse_scratch::<f64>(n6, self.par)),
+        );
+        let stack = MemStack::new(&mut mem);
+        llt::factor::cholesky_in_place(
+            chol.as_mut(),
+            Default::default(),
+            self.par,
+            stack,
+            Default::default(),
+        )
+        .expect("Schur complement of an SPD matrix is SPD");
+        let mut r = Mat::<f64>::zeros(n6, n6);
+        llt::inverse::inverse(r.as_mut(), chol.as_ref(), self.par, stack);
+        mirror_lower(r.as_mut());
+        for lp in &self.lub {
+            for i in 0..12 {
+                let (_, gi) = pair_to_global(lp.p, lp.q, i);
+                for j in 0..12 {
+                    let (_, gj) = pair_to_global(lp.p, lp.q, j);
+                    r[(gi, gj)] += lp.fu[i][j];
+                }
+            }
+        }
+        r
     }
 
     fn check_stiffness(&self, stiffness: &[PairStiffness]) -> Result<()> {
@@ -295,49 +394,96 @@ impl Resistance {
         Ok(())
     }
 
-    /// R_FE ε = −Sc⁻¹ L₂₁ L₁₁⁻¹ ε + L_FE ε for a uniform strain 5-vector ε (6N).
-    fn rfe_times(&self, eps5: &[f64; 5]) -> Vec<f64> {
-        let n = self.n;
-        let (n5, n6) = (5 * n, 6 * n);
-        let par = self.par;
-        let mut out = vec![0.0; n6];
-        if eps5.iter().all(|&e| e == 0.0) {
-            return out;
-        }
-        let l11 = self.chol.as_ref().submatrix(0, 0, n5, n5);
-        let l21 = self.chol.as_ref().submatrix(n5, 0, n6, n5);
-        let l22 = self.chol.as_ref().submatrix(n5, n5, n6, n6);
-        let mut t = Mat::<f64>::from_fn(n5, 1, |i, _| eps5[i % 5]);
-        trsv::solve_lower_triangular_in_place(l11, t.as_mut(), par);
-        let mut y = Mat::<f64>::zeros(n6, 1);
-        faer::linalg::matmul::matmul(y.as_mut(), Accum::Replace, l21, t.as_ref(), 1.0, par);
-        trsv::solve_lower_triangular_in_place(l22, y.as_mut(), par);
-        trsv::solve_upper_triangular_in_place(l22.transpose(), y.as_mut(), par);
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = -y[(i, 0)];
-        }
+    /// y += L·v over the selected pairs (near or far).
+    fn lub_apply(&self, v: &[f64], y: &mut [f64], near: Option<bool>) {
         for lp in &self.lub {
-            let r = pair_resistance(&lp.sc, lp.d);
-            for i in 0..12 {
-                let (_, gi) = pair_to_global(lp.p, lp.q, i);
-                out[gi] += (12..22).map(|j| r[i][j] * eps5[(j - 12) % 5]).sum::<f64>();
+            if near.is_some_and(|nr| nr != lp.near) {
+                continue;
+            }
+            let xv: [f64; 12] = std::array::from_fn(|k| v[pair_to_global(lp.p, lp.q, k).1]);
+            for (i, row) in lp.fu.iter().enumerate() {
+                y[pair_to_global(lp.p, lp.q, i).1] +=
+                    row.iter().zip(xv.iter()).map(|(a, b)| a * b).sum::<f64>();
             }
         }
-        out
     }
 
-    fn add_stiffness(a: &mut Mat<f64>, stiffness: &[PairStiffness]) {
-        for st in stiffness {
-            for i in 0..3 {
-                for j in 0..3 {
-                    let k = st.k[i][j];
-                    a[(6 * st.p + i, 6 * st.p + j)] += k;
-                    a[(6 * st.q + i, 6 * st.q + j)] += k;
-                    a[(6 * st.p + i, 6 * st.q + j)] -= k;
-                    a[(6 * st.q + i, 6 * st.p + j)] -= k;
+    /// L₁₁⁻¹ ε for a uniform strain 5-vector (5N).
+    fn l11_inv_eps(&self, eps5: &[f64; 5]) -> Mat<f64> {
+        let mut t = Mat::<f64>::from_fn(5 * self.n, 1, |i, _| eps5[i % 5]);
+        trsv::solve_lower_triangular_in_place(self.l11.as_ref(), t.as_mut(), self.par);
+        t
+    }
+
+    /// G = I + Sc (L_near + K) (6N×6N), built column sphere by column sphere.
+    fn build_g(&self, stiffness: &[PairStiffness], all_pairs: bool) -> Mat<f64> {
+        let n = self.n;
+        let n6 = 6 * n;
+        let mut cols: ColumnBlocks = vec![Vec::new(); n];
+        for lp in &self.lub {
+            if !(lp.near || all_pairs) {
+                continue;
+            }
+            for (bi, &rs) in [lp.p, lp.q].iter().enumerate() {
+                for (bj, &cs) in [lp.p, lp.q].iter().enumerate() {
+                    let blk = std::array::from_fn(|i| {
+                        std::array::from_fn(|j| lp.fu[6 * bi + i][6 * bj + j])
+                    });
+                    cols[cs].push((rs, blk));
                 }
             }
         }
+        for st in stiffness {
+            for (rs, cs, sign) in [
+                (st.p, st.p, 1.0),
+                (st.q, st.q, 1.0),
+                (st.p, st.q, -1.0),
+                (st.q, st.p, -1.0),
+            ] {
+                let mut blk = [[0.0; 6]; 6];
+                for i in 0..3 {
+                    for j in 0..3 {
+                        blk[i][j] = sign * st.k[i][j];
+                    }
+                }
+                cols[cs].push((rs, blk));
+            }
+        }
+        let mut g = Mat::<f64>::zeros(n6, n6);
+        let fill = |q: usize, mut gq: MatMut<'_, f64>| {
+            for c in 0..6 {
+                let gc = gq
+                    .rb_mut()
+                    .col_mut(c)
+                    .try_as_col_major_mut()
+                    .expect("contiguous")
+                    .as_slice_mut();
+                gc[6 * q + c] += 1.0;
+                for (p, blk) in &cols[q] {
+                    for k in 0..6 {
+                        let b = blk[k][c];
+                        if b != 0.0 {
+                            let sk = mat_col(&self.sc, 6 * p + k);
+                            for (gi, si) in gc.iter_mut().zip(sk) {
+                                *gi += si * b;
+                            }
+                        }
+                    }
+                }
+            }
+        };
+        if matches!(self.par, Par::Seq) {
+            for q in 0..n {
+                fill(q, g.as_mut().submatrix_mut(0, 6 * q, n6, 6));
+            }
+        } else {
+            use rayon::prelude::*;
+            g.as_mut()
+                .par_col_chunks_mut(6)
+                .enumerate()
+                .for_each(|(q, gq)| fill(q, gq));
+        }
+        g
     }
 
     /// Solve (R_FU + K) V = (F, T) + R_FE ε for V = (U − u∞(x), Ω − ω∞) (6N).
@@ -345,6 +491,7 @@ impl Resistance {
         &self,
         forces: &[[f64; 3]],
         torques: &[[f64; 3]],
+        flow: &LinearFlow,
         eps5: &[f64; 5],
         stiffness: &[PairStiffness],
     ) -> Result<Vec<f64>> {
@@ -353,45 +500,48 @@ impl Resistance {
         check_vectors("torques", torques, n)?;
         self.check_stiffness(stiffness)?;
         let n6 = 6 * n;
-        let mut a = self.rfu.clone();
-        Self::add_stiffness(&mut a, stiffness);
-        let symmetric = stiffness
-            .iter()
-            .all(|st| (0..3).all(|i| (0..3).all(|j| st.k[i][j] == st.k[j][i])));
-        let rfe = self.rfe_times(eps5);
-        let mut rhs = Mat::<f64>::zeros(n6, 1);
+        let par = self.par;
+        // ft = (F, T) + L_FE ε
+        let mut ft = Mat::<f64>::zeros(n6, 1);
         for al in 0..n {
             for k in 0..3 {
-                rhs[(6 * al + k, 0)] = forces[al][k] + rfe[6 * al + k];
-                rhs[(6 * al + 3 + k, 0)] = torques[al][k] + rfe[6 * al + 3 + k];
+                ft[(6 * al + k, 0)] = forces[al][k];
+                ft[(6 * al + 3 + k, 0)] = torques[al][k];
             }
         }
-        let par = self.par;
-        let mut ok = false;
-        if symmetric {
-            let mut mem = MemBuffer::new(
-                llt::factor::cholesky_in_place_scratch::<f64>(n6, par, Default::default())
-                    .or(llt::solve::solve_in_place_scratch::<f64>(n6, 1, par)),
-            );
-            let stack = MemStack::new(&mut mem);
-            if llt::factor::cholesky_in_place(
-                a.as_mut(),
-                Default::default(),
+        let strained = eps5.iter().any(|&e| e != 0.0);
+        if strained {
+            for lp in &self.lub {
+                let fe = pair_fe_strain(&lp.sc, lp.d, &flow.strain);
+                for (k, v) in fe.iter().enumerate() {
+                    ft[(pair_to_global(lp.p, lp.q, k).1, 0)] += v;
+                }
+            }
+        }
+        // c0 = Sc ft − Xᵀ L₁₁⁻¹ ε  (= Sc [(F,T) + R_FE ε])
+        let mut c0 = Mat::<f64>::zeros(n6, 1);
+        faer::linalg::matmul::matmul(
+            c0.as_mut(),
+            Accum::Replace,
+            self.sc.as_ref(),
+            ft.as_ref(),
+            1.0,
+            par,
+        );
+        if strained {
+            let t = self.l11_inv_eps(eps5);
+            faer::linalg::matmul::matmul(
+                c0.as_mut(),
+                Accum::Add,
+                self.x.as_ref().transpose(),
+                t.as_ref(),
+                -1.0,
                 par,
-                stack,
-                Default::default(),
-            )
-            .is_ok()
-            {
-                llt::solve::solve_in_place(a.as_ref(), rhs.as_mut(), par, stack);
-                ok = true;
-            } else {
-                a.copy_from(&self.rfu);
-                Self::add_stiffness(&mut a, stiffness);
-            }
+            );
         }
-        if !ok {
-            // Not SPD (e.g. a negative stiffness): partial-pivoting LU.
+        let has_far = self.lub.iter().any(|lp| !lp.near);
+        for all_pairs in [false, true] {
+            let mut g = self.build_g(stiffness, all_pairs);
             let mut perm = vec![0usize; n6];
             let mut perm_inv = vec![0usize; n6];
             let mut mem = MemBuffer::new(
@@ -400,31 +550,72 @@ impl Resistance {
             );
             let stack = MemStack::new(&mut mem);
             let (_, p) = plu::factor::lu_in_place(
-                a.as_mut(),
+                g.as_mut(),
                 &mut perm,
                 &mut perm_inv,
                 par,
                 stack,
                 Default::default(),
             );
-            plu::solve::solve_in_place_with_conj(
-                a.as_ref(),
-                a.as_ref(),
-                p,
-                faer::Conj::No,
-                rhs.as_mut(),
-                par,
-                stack,
-            );
+            let lu_solve = |rhs: &mut Mat<f64>, stack: &mut MemStack| {
+                plu::solve::solve_in_place_with_conj(
+                    g.as_ref(),
+                    g.as_ref(),
+                    p,
+                    faer::Conj::No,
+                    rhs.as_mut(),
+                    par,
+                    stack,
+                );
+            };
+            let mut v = c0.clone();
+            lu_solve(&mut v, stack);
+            let mut converged = all_pairs || !has_far;
+            if !converged {
+                let mut y = vec![0.0; n6];
+                let mut rhs = Mat::<f64>::zeros(n6, 1);
+                for _ in 0..REFINE_MAX_ITER {
+                    y.iter_mut().for_each(|e| *e = 0.0);
+                    let vv: Vec<f64> = (0..n6).map(|i| v[(i, 0)]).collect();
+                    self.lub_apply(&vv, &mut y, Some(false));
+                    let ym = Mat::<f64>::from_fn(n6, 1, |i, _| y[i]);
+                    rhs.copy_from(&c0);
+                    faer::linalg::matmul::matmul(
+                        rhs.as_mut(),
+                        Accum::Add,
+                        self.sc.as_ref(),
+                        ym.as_ref(),
+                        -1.0,
+                        par,
+                    );
+                    lu_solve(&mut rhs, stack);
+                    let (mut dmax, mut vmax) = (0.0f64, 0.0f64);
+                    for i in 0..n6 {
+                        dmax = dmax.max((rhs[(i, 0)] - v[(i, 0)]).abs());
+                        vmax = vmax.max(rhs[(i, 0)].abs());
+                    }
+                    v.copy_from(&rhs);
+                    if !(dmax.is_finite()) {
+                        break;
+                    }
+                    if dmax <= REFINE_TOL * vmax {
+                        converged = true;
+                        break;
+                    }
+                }
+            }
+            if converged {
+                let out: Vec<f64> = (0..n6).map(|i| v[(i, 0)]).collect();
+                if out.iter().any(|x| !x.is_finite()) {
+                    return Err(HeteroaggError::numerical(
+                        "hydrodynamic solve",
+                        "non-finite velocities (singular resistance + stiffness)",
+                    ));
+                }
+                return Ok(out);
+            }
         }
-        let v: Vec<f64> = (0..n6).map(|i| rhs[(i, 0)]).collect();
-        if v.iter().any(|x| !x.is_finite()) {
-            return Err(HeteroaggError::numerical(
-                "hydrodynamic solve",
-                "non-finite velocities (singular resistance + stiffness)",
-            ));
-        }
-        Ok(v)
+        unreachable!("the direct pass always returns")
     }
 
     fn to_velocities(&self, v: &[f64], flow: &LinearFlow) -> Velocities {
@@ -460,7 +651,7 @@ impl Resistance {
         flow: &LinearFlow,
         stiffness: &[PairStiffness],
     ) -> Result<Velocities> {
-        let v = self.solve_v(forces, torques, &flow.strain5()?, stiffness)?;
+        let v = self.solve_v(forces, torques, flow, &flow.strain5()?, stiffness)?;
         Ok(self.to_velocities(&v, flow))
     }
 
@@ -487,7 +678,7 @@ impl Resistance {
         stiffness: &[PairStiffness],
     ) -> Result<(Velocities, Vec<[[f64; 3]; 3]>)> {
         let eps5 = flow.strain5()?;
-        let v = self.solve_v(forces, torques, &eps5, stiffness)?;
+        let v = self.solve_v(forces, torques, flow, &eps5, stiffness)?;
         let n = self.n;
         let (n5, n6) = (5 * n, 6 * n);
         // w = (F,T) + L_FE ε − (L_FU + K) V ; s_lub = L_SE ε − L_SU V
@@ -501,13 +692,13 @@ impl Resistance {
         let mut s_lub = vec![0.0; n5];
         for lp in &self.lub {
             let r = pair_resistance(&lp.sc, lp.d);
-            let mut x = [0.0; 22];
-            for (k, xk) in x.iter_mut().enumerate() {
+            let mut xv = [0.0; 22];
+            for (k, xk) in xv.iter_mut().enumerate() {
                 let (is_f, g) = pair_to_global(lp.p, lp.q, k);
                 *xk = if is_f { -v[g] } else { eps5[(k - 12) % 5] };
             }
             for (i, row) in r.iter().enumerate() {
-                let acc: f64 = row.iter().zip(x.iter()).map(|(a, b)| a * b).sum();
+                let acc: f64 = row.iter().zip(xv.iter()).map(|(a, b)| a * b).sum();
                 let (is_f, g) = pair_to_global(lp.p, lp.q, i);
                 if is_f {
                     w[(g, 0)] += acc;
@@ -525,19 +716,17 @@ impl Resistance {
                 }
             }
         }
-        let l11 = self.chol.as_ref().submatrix(0, 0, n5, n5);
-        let l21 = self.chol.as_ref().submatrix(n5, 0, n6, n5);
-        let mut u = Mat::<f64>::from_fn(n5, 1, |i, _| eps5[i % 5]);
-        trsv::solve_lower_triangular_in_place(l11, u.as_mut(), self.par);
+        // S = L₁₁⁻ᵀ (L₁₁⁻¹ ε + X w) + s_lub
+        let mut u = self.l11_inv_eps(&eps5);
         faer::linalg::matmul::matmul(
             u.as_mut(),
             Accum::Add,
-            l21.transpose(),
+            self.x.as_ref(),
             w.as_ref(),
             1.0,
             self.par,
         );
-        trsv::solve_upper_triangular_in_place(l11.transpose(), u.as_mut(), self.par);
+        trsv::solve_upper_triangular_in_place(self.l11.as_ref().transpose(), u.as_mut(), self.par);
         let stress = (0..n)
             .map(|al| {
                 let s5: [f64; 5] = std::array::from_fn(|b| u[(5 * al + b, 0)] + s_lub[5 * al + b]);
@@ -819,6 +1008,37 @@ mod tests {
         sym_to_v5(&[[0.0, 0.0, 0.0], [0.0, 0.0, g / 2.0], [0.0, g / 2.0, 0.0]])
     }
 
+    /// R_FE ε from an independent dense construction: full inverse of the 11N M∞ plus the
+    /// scattered 22×22 pair corrections.
+    fn dense_rfe_eps(x: &[[f64; 3]], eps5: &[f64; 5]) -> Vec<f64> {
+        let n = x.len();
+        let m = grand_mobility(x);
+        let dim = 11 * n;
+        let fm = Mat::<f64>::from_fn(dim, dim, |i, j| m[i][j]);
+        let mut full = fm.llt(faer::Side::Lower).unwrap().inverse();
+        for p in 0..n {
+            for q in p + 1..n {
+                let dx: [f64; 3] = std::array::from_fn(|k| x[q][k] - x[p][k]);
+                let s = dx.iter().map(|v| v * v).sum::<f64>().sqrt();
+                if let Some(sc) = super::super::lubrication::correction_scalars(s, 2e-4) {
+                    let r = pair_resistance(&sc, unit(dx));
+                    let g = |k: usize| match pair_to_global(p, q, k) {
+                        (true, i) => i,
+                        (false, i) => 6 * n + i,
+                    };
+                    for i in 0..22 {
+                        for j in 0..22 {
+                            full[(g(i), g(j))] += r[i][j];
+                        }
+                    }
+                }
+            }
+        }
+        (0..6 * n)
+            .map(|i| (0..5 * n).map(|j| full[(i, 6 * n + j)] * eps5[j % 5]).sum())
+            .collect()
+    }
+
     #[test]
     fn isolated_sphere_limits() {
         let x = [[0.3, -1.2, 2.5]];
@@ -875,6 +1095,7 @@ mod tests {
             ];
             let opts = seq();
             let res = Resistance::assemble(&x, &opts).unwrap();
+            let rfu_s = res.r_fu_dense();
             // R_FU equals the exact 12×12 block.
             let r = pair_resistance(
                 &exact_scalars(2.0 + (s - 2.0).max(opts.lubrication_cutoff)),
@@ -884,7 +1105,7 @@ mod tests {
             for i in 0..12 {
                 for j in 0..12 {
                     assert!(
-                        (res.r_fu()[(i, j)] - r[i][j]).abs() < 1e-11 * scale,
+                        (rfu_s[(i, j)] - r[i][j]).abs() < 1e-11 * scale,
                         "s={s} R_FU[{i},{j}]"
                     );
                 }
@@ -1008,22 +1229,20 @@ mod tests {
                 }
             }
         }
+        let rfu_s = res.r_fu_dense();
         let scale = (0..6 * n).fold(0.0f64, |mx, i| mx.max(rfu[(i, i)].abs()));
         let mut asym = 0.0f64;
         for i in 0..6 * n {
             for j in 0..6 * n {
                 assert!(
-                    (res.r_fu()[(i, j)] - rfu[(i, j)]).abs() < 1e-9 * scale,
+                    (rfu_s[(i, j)] - rfu[(i, j)]).abs() < 1e-9 * scale,
                     "R_FU[{i},{j}]"
                 );
-                asym = asym.max((res.r_fu()[(i, j)] - res.r_fu()[(j, i)]).abs());
+                asym = asym.max((rfu_s[(i, j)] - rfu_s[(j, i)]).abs());
             }
         }
         assert!(asym < 1e-12 * scale, "asymmetry {asym}");
-        let ev = res
-            .r_fu()
-            .self_adjoint_eigenvalues(faer::Side::Lower)
-            .unwrap();
+        let ev = rfu_s.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
         assert!(ev.iter().all(|&l| l > 0.0), "R_FU not positive definite");
         // Full 11N grand resistance of the same cluster is SPD too.
         let mut full = inv.clone();
@@ -1177,9 +1396,16 @@ mod tests {
                         }
                     })
                     .collect();
-                let mut a = res.rfu.clone();
-                Resistance::add_stiffness(&mut a, &stiff);
-                let rfe = res.rfe_times(&shear5(0.5));
+                let mut a = res.r_fu_dense();
+                for i in 0..3 {
+                    for j in 0..3 {
+                        a[(i, j)] += kk[i][j];
+                        a[(6 + i, 6 + j)] += kk[i][j];
+                        a[(i, 6 + j)] -= kk[i][j];
+                        a[(6 + i, j)] -= kk[i][j];
+                    }
+                }
+                let rfe = dense_rfe_eps(&x, &shear5(0.5));
                 for i in 0..24 {
                     let lhs: f64 = (0..24).map(|j| a[(i, j)] * vv[j]).sum();
                     let rhs = if i % 6 < 3 {
