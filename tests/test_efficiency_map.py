@@ -2,11 +2,10 @@
 
 from dataclasses import replace
 
+import heteroagg as ha
 import numpy as np
 import polars as pl
 import pytest
-
-import heteroagg as ha
 from heteroagg.efficiency import evaluate_nodes, read_efficiency_map
 
 
@@ -106,5 +105,5 @@ def test_like_threshold_rises_with_shear_rate(phys):
     fast = replace(phys, shear_rate=50.0)
     e50 = [ha.efficiency_map(p, p, fast, grid=12).efficiency for p in psis]
     print("eta(10/s):", e10, "eta(50/s):", e50)
-    assert all(b >= a for a, b in zip(e10, e50))
+    assert all(b >= a for a, b in zip(e10, e50, strict=False))
     assert sum(e50) > sum(e10)

@@ -2,13 +2,12 @@
 
 from dataclasses import replace
 
+import heteroagg as ha
 import numpy as np
 import pytest
 from _bg_trajectory import pair_force_si
-from scipy.optimize import brentq
-
-import heteroagg as ha
 from heteroagg.encounter import DemOptions, simulate_encounter
+from scipy.optimize import brentq
 
 A = 500e-9
 

@@ -2,6 +2,7 @@
 
 from dataclasses import replace
 
+import heteroagg as ha
 import numpy as np
 import pytest
 from _bg_trajectory import (
@@ -10,8 +11,6 @@ from _bg_trajectory import (
     pair_force_si,
     trajectory,
 )
-
-import heteroagg as ha
 from heteroagg.efficiency import evaluate_nodes
 
 
@@ -45,7 +44,7 @@ NODES = [((i + 0.5) * CELL, (j + 0.5) * CELL) for i in (0, 2, 4) for j in range(
 
 @pytest.fixture(scope="module")
 def dem_unlike(phys):
-    xs, ys = zip(*NODES)
+    xs, ys = zip(*NODES, strict=False)
     return evaluate_nodes(0.04, -0.04, xs, ys, phys, threads=2)
 
 
@@ -53,7 +52,7 @@ def test_dem_outcomes_match_trajectory_analysis(phys, dem_unlike):
     """Same capture decision on every node whose reference trajectory is not marginal (the
     boundary itself is compared in the next test)."""
     bg = {}
-    for (x, y), o in zip(NODES, dem_unlike["outcome"].to_list()):
+    for (x, y), o in zip(NODES, dem_unlike["outcome"].to_list(), strict=False):
         ref, strain, _ = trajectory(x, y, 0.04, -0.04, phys)
         bg[(x, y)] = ref
         dem = "missed" if o == "timeout" else o
@@ -89,10 +88,11 @@ def test_no_force_near_head_on_starts_touch(phys):
     bare = replace(phys, hamaker=0.0)
     c = (np.arange(4) + 0.5) * 0.12
     nodes = [(x, y) for y in c for x in c]
-    xs, ys = zip(*nodes)
+    xs, ys = zip(*nodes, strict=False)
     dem = evaluate_nodes(0.0, 0.0, xs, ys, bare, threads=2)
     touched = []
-    for (x, y), o, g in zip(nodes, dem["outcome"].to_list(), dem["min_gap"].to_list()):
+    outs = zip(nodes, dem["outcome"].to_list(), dem["min_gap"].to_list(), strict=True)
+    for (x, y), o, g in outs:
         ref, _, sol = trajectory(x, y, 0.0, 0.0, bare)
         g_ref = np.linalg.norm(sol.y, axis=0).min() - 2.0
         assert o == ref, (x, y, o, ref, g, g_ref)

@@ -209,7 +209,8 @@ def bench_efficiency(grid: int = 20, repeats: int = 1, soft_nodes: int = 3) -> d
             out[integ] = (r.outcome, r.steps, r.rejected, r.wall_s, gap)
         soft_rows.append({"node": [x, y], **{
             f"{k}_{n}": v for k, vals in out.items()
-            for n, v in zip(("outcome", "steps", "rejected", "wall_s", "final_gap_m"), vals)}})
+            for n, v in zip(("outcome", "steps", "rejected", "wall_s", "final_gap_m"), vals,
+                            strict=True)}})
     return {"grid": grid, "maps": rows, "softened_contact_E_Pa": 3.4e6, "softened": soft_rows}
 
 

@@ -286,7 +286,7 @@ def _adaptive(psi_alpha, psi_beta, params, options, threads, side, columns, scan
                            progress=progress)
         tables.append(t)
         c = _captured(t["outcome"].to_list())
-        for b, cm, y in zip(brackets, c, ym):
+        for b, cm, y in zip(brackets, c, ym, strict=False):
             if cm == b[3]:
                 b[1] = y
             else:
@@ -301,7 +301,7 @@ def _adaptive(psi_alpha, psi_beta, params, options, threads, side, columns, scan
         status = [bool(cap[k, 0])]
         for _ in bnd[k]:
             status.append(not status[-1])
-        for (lo, hi), s in zip(zip(edges[:-1], edges[1:]), status):
+        for (lo, hi), s in zip(zip(edges[:-1], edges[1:], strict=False), status, strict=False):
             if s:
                 integ[k] += 0.5 * (hi * hi - lo * lo)
     h = side / columns

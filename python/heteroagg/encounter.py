@@ -65,11 +65,15 @@ class DemOptions:
 
     def __post_init__(self) -> None:
         if self.integrator not in ("implicit", "explicit"):
-            raise ValueError(f"integrator: must be 'implicit' or 'explicit', got {self.integrator!r}")
+            raise ValueError(
+                f"integrator: must be 'implicit' or 'explicit', got {self.integrator!r}"
+            )
         if self.gap_floor is not None and not (
             math.isfinite(self.gap_floor) and self.gap_floor > 0
         ):
-            raise ValueError(f"gap_floor: must be None or a finite number > 0, got {self.gap_floor}")
+            raise ValueError(
+                f"gap_floor: must be None or a finite number > 0, got {self.gap_floor}"
+            )
         for name in (
             "tol",
             "rtol",
