@@ -96,14 +96,12 @@ def test_paper_like_threshold_5mV_at_10_per_s(phys):
     assert m.efficiency == 0.0
 
 
-@pytest.mark.slow
 def test_like_threshold_rises_with_shear_rate(phys):
-    """Paper: the stabilising potential rises slightly with the shear rate. Find a potential
-    where the 10 s⁻¹ map has lost (nearly) all efficiency and check 50 s⁻¹ captures more."""
-    psis = [0.001, 0.002, 0.003, 0.004]
-    e10 = [ha.efficiency_map(p, p, phys, grid=12).efficiency for p in psis]
+    """Paper: the stabilising potential rises slightly with the shear rate. On a 12×12 grid the
+    like-pair efficiency vanishes between 4.0 and 4.5 mV at 10 s⁻¹ but only between 5 and 6 mV
+    at 50 s⁻¹ (docs/physics.md): at 4.5 mV the 10 s⁻¹ map is empty, the 50 s⁻¹ map is not."""
+    e10 = ha.efficiency_map(0.0045, 0.0045, phys, grid=12, threads=2).efficiency
     fast = replace(phys, shear_rate=50.0)
-    e50 = [ha.efficiency_map(p, p, fast, grid=12).efficiency for p in psis]
-    print("eta(10/s):", e10, "eta(50/s):", e50)
-    assert all(b >= a for a, b in zip(e10, e50, strict=False))
-    assert sum(e50) > sum(e10)
+    e50 = ha.efficiency_map(0.0045, 0.0045, fast, grid=12, threads=2).efficiency
+    assert e10 == 0.0
+    assert e50 > 0.05
