@@ -378,6 +378,7 @@ fn com_z(x: &[Vec3]) -> f64 {
     x.iter().map(|p| p[2]).sum::<f64>() / x.len() as f64
 }
 
+#[allow(clippy::too_many_arguments)]
 /// Integrate one encounter. `positions`: cluster i (first `n_i`) then cluster j, radii.
 /// Missed when `direction`·(z_cm,j − z_cm,i) ≥ `z_end` without contact (SPEC §4). Errors are
 /// plain messages; the caller adds the encounter's identity.
@@ -619,10 +620,11 @@ pub(crate) mod tests {
                     .unwrap();
                 a.swap(col, piv);
                 b.swap(col, piv);
+                let pivot_row = a[col].clone();
                 for row in (col + 1)..n {
-                    let m = a[row][col] / a[col][col];
-                    for c in col..n {
-                        a[row][c] -= m * a[col][c];
+                    let m = a[row][col] / pivot_row[col];
+                    for (x, p) in a[row][col..].iter_mut().zip(&pivot_row[col..]) {
+                        *x -= m * p;
                     }
                     b[row] -= m * b[col];
                 }
