@@ -399,3 +399,107 @@ impl crate::mc::EncounterModel for SdDem {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mc::EncounterModel;
+
+    fn model(psi: Vec<f64>) -> SdDem {
+        SdDem::new(
+            ColloidParams::default(),
+            1e-3,
+            10.0,
+            psi,
+            0.1e-9,
+            1e-9,
+            DemOptions::default(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn grid_and_eq10() {
+        let nodes = grid_nodes(4, 2.4);
+        assert_eq!(nodes.len(), 16);
+        assert!((nodes[0].0 - 0.3).abs() < 1e-15 && (nodes[5].1 - 0.9).abs() < 1e-15);
+        // Every node captured: η = Σ y ΔA / (8/3) = (2.4 · 2.4²/2) / (8/3).
+        let all = vec![Outcome::Aggregated; 16];
+        let eta = grid_efficiency(&nodes, &all, 0.36);
+        assert!((eta - 2.4 * 2.4 * 2.4 / 2.0 / (8.0 / 3.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn placement_follows_spec() {
+        let pi = [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]];
+        let pj = [[5.0, 5.0, 5.0]];
+        assert!((outer_radius(&pi) - 2.0).abs() < 1e-15);
+        let (a, b) = place_for_encounter(&pi, &pj, 0.5, -0.7);
+        assert_eq!(a[0], [1.0, 0.0, 0.0]);
+        // z = −sign(y)(5 R_i + R_j) = +(10 + 1).
+        assert_eq!(b[0], [0.5, -0.7, 11.0]);
+    }
+
+    #[test]
+    fn unlike_pair_captured_on_sd_and_as_mc_model() {
+        let m = model(vec![0.04, -0.04]);
+        let pi = [[0.0; 3]];
+        let pj = [[0.3, 0.6, -10.0]];
+        let out = m
+            .encounter(&EncounterInput {
+                positions_i: &pi,
+                positions_j: &pj,
+                types_i: &[0],
+                types_j: &[1],
+            })
+            .unwrap();
+        assert_eq!(out.outcome, Outcome::Aggregated);
+        let d = gap(out.positions_i[0], out.positions_j[0]);
+        assert!(d < -8e-4 && d > -1.3e-3, "{d}");
+        // The same encounter through the Monte Carlo trait.
+        let mc = EncounterModel::encounter(
+            &m,
+            &crate::mc::EncounterInput {
+                positions_i: &pi,
+                types_i: &[0],
+                positions_j: &pj,
+                types_j: &[1],
+                offset: [0.3, 0.6],
+                encounter_index: 0,
+                seed: 0,
+            },
+        )
+        .unwrap();
+        assert_eq!(mc.outcome, crate::mc::Outcome::Aggregated);
+        assert_eq!(mc.positions.len(), 2);
+        assert_eq!(mc.steps, out.steps);
+    }
+
+    #[test]
+    fn bad_input_names_the_encounter() {
+        let m = model(vec![0.04, -0.04]);
+        let e = m
+            .encounter(&EncounterInput {
+                positions_i: &[[0.0; 3]],
+                positions_j: &[[0.0, 1.0, -1.0]],
+                types_i: &[0],
+                types_j: &[1],
+            })
+            .unwrap_err();
+        let s = e.to_string();
+        assert!(
+            s.contains("overlapping start") && s.contains("encounter (n_i = 1"),
+            "{s}"
+        );
+        let e = m
+            .encounter(&EncounterInput {
+                positions_i: &[[0.0; 3]],
+                positions_j: &[[f64::NAN, 1.0, -10.0]],
+                types_i: &[0],
+                types_j: &[1],
+            })
+            .unwrap_err();
+        assert!(matches!(e, HeteroaggError::InvalidInput { .. }));
+        assert!(m.two_sphere_nodes(&[(0.5, 0.5)], -10.0, 0).is_err());
+    }
+}
