@@ -10,6 +10,7 @@ use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::types::PyDict;
 
 use crate::colloid::{self, ColloidParams};
+mod mc_bindings;
 
 mod exceptions {
     use pyo3::create_exception;
@@ -165,5 +166,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(colloid_pair_force, m)?)?;
     m.add_function(wrap_pyfunction!(colloid_pair_potential, m)?)?;
     m.add_function(wrap_pyfunction!(colloid_interaction_range, m)?)?;
+    mc_bindings::register(m)?;
     Ok(())
 }
