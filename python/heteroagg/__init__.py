@@ -5,7 +5,7 @@ discrete element method on Stokesian dynamics (FTS, exact two-sphere lubrication
 adhesive contact forces. All public functions take SI units unless their docstring says otherwise.
 """
 
-from heteroagg import colloid
+from heteroagg import colloid, hydro
 from heteroagg._core import HeteroaggError
 from heteroagg._core import __version__ as __version__
 from heteroagg.config import PhysicalParams
@@ -20,6 +20,7 @@ __all__ = [
     "SimulationResult",
     "__version__",
     "colloid",
+    "hydro",
     "read_results",
     "run_realizations",
 ]
