@@ -1,10 +1,8 @@
 //! Thin PyO3 binding layer: converts arrays, releases the GIL around long calls, maps errors.
 //! No physics lives here.
 
-use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
 use crate::hydro::two_sphere::{self, PairScalars};
 use crate::HeteroaggError;
@@ -160,6 +158,8 @@ fn colloid_interaction_range(
         )));
     }
     Ok(colloid::interaction_range(&p, psi_i, psi_j, rel))
+}
+
 /// The 22 two-sphere resistance scalars at s = r/a (float or 1-D float64 array, all > 2):
 /// dict name -> float or array.
 #[pyfunction]
