@@ -9,5 +9,17 @@ from heteroagg import colloid
 from heteroagg._core import HeteroaggError
 from heteroagg._core import __version__ as __version__
 from heteroagg.config import PhysicalParams
+from heteroagg.io import read_results
+from heteroagg.simulation import Simulation, SimulationConfig, SimulationResult, run_realizations
 
-__all__ = ["HeteroaggError", "PhysicalParams", "__version__", "colloid"]
+__all__ = [
+    "HeteroaggError",
+    "PhysicalParams",
+    "Simulation",
+    "SimulationConfig",
+    "SimulationResult",
+    "__version__",
+    "colloid",
+    "read_results",
+    "run_realizations",
+]

@@ -11,6 +11,8 @@ use pyo3::types::PyDict;
 
 use crate::colloid::{self, ColloidParams};
 
+mod mc_bindings;
+
 mod exceptions {
     use pyo3::create_exception;
     use pyo3::exceptions::PyException;
@@ -165,5 +167,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(colloid_pair_force, m)?)?;
     m.add_function(wrap_pyfunction!(colloid_pair_potential, m)?)?;
     m.add_function(wrap_pyfunction!(colloid_interaction_range, m)?)?;
+    mc_bindings::register(m)?;
     Ok(())
 }
