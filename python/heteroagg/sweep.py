@@ -257,8 +257,10 @@ def run_one(config: dict[str, Any], params: dict[str, Any], out_dir: str) -> dic
     """
     from heteroagg.simulation import Simulation, SimulationConfig
 
-    # A single realization is sequential; do not start a thread per core in every worker.
-    os.environ.setdefault("RAYON_NUM_THREADS", "1")
+    # A realization is sequential: in a worker process (pool or Dask nanny) started without
+    # the pool initializer, keep Rust to one thread. The calling process is left alone.
+    if multiprocessing.parent_process() is not None:
+        os.environ.setdefault("RAYON_NUM_THREADS", "1")
     cfg = SimulationConfig.from_dict(config)
     phys = PhysicalParams.from_dict(params)
     root = Path(out_dir)
@@ -361,14 +363,18 @@ def _cpu_count() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def default_executor(max_workers: int | None = None) -> cf.ProcessPoolExecutor:
-    """Process pool with one worker per available core (or `max_workers`), one Rust thread per
-    worker, started with "forkserver" (POSIX) or "spawn": forking a process that already runs
-    Rust thread pools is unsafe."""
+def _check_workers(max_workers: int | None) -> None:
     if max_workers is not None and (
         isinstance(max_workers, bool) or not isinstance(max_workers, int) or max_workers < 1
     ):
         raise ValueError(f"max_workers: must be a positive integer, got {max_workers!r}")
+
+
+def default_executor(max_workers: int | None = None) -> cf.ProcessPoolExecutor:
+    """Process pool with one worker per available core (or `max_workers`), one Rust thread per
+    worker, started with "forkserver" (POSIX) or "spawn": forking a process that already runs
+    Rust thread pools is unsafe."""
+    _check_workers(max_workers)
     methods = multiprocessing.get_all_start_methods()
     method = "forkserver" if "forkserver" in methods and sys.platform != "darwin" else "spawn"
     return cf.ProcessPoolExecutor(
@@ -410,6 +416,7 @@ def run_sweep(
             status "failed" and the error.
     """
     runs = _normalise(configs, params)
+    _check_workers(max_workers)
     root = Path(out_dir)
     root.mkdir(parents=True, exist_ok=True)
     ids = [run_id(c, p) for c, p in runs]
