@@ -1,0 +1,63 @@
+"""The paper's sweep definition and the ``heteroagg sweep paper`` command."""
+
+import argparse
+from collections import Counter
+
+import pytest
+from heteroagg.config import PhysicalParams
+from heteroagg.simulation import SimulationConfig
+from heteroagg.sweep import add_sweep_parser, load_sweep, paper_sweep, run_id, sweep_status
+
+
+def test_paper_sweep_set():
+    runs = paper_sweep(strain_end=3e4)
+    assert len(runs) == 30
+    cases = Counter((c.x_a, p.shear_rate) for c, p in runs)
+    assert cases == {
+        (0.50, 10.0): 5,
+        (0.75, 10.0): 5,
+        (0.80, 10.0): 5,
+        (0.85, 10.0): 5,
+        (0.50, 50.0): 5,
+        (0.85, 50.0): 5,
+    }
+    for cfg, phys in runs:
+        assert isinstance(cfg, SimulationConfig)
+        assert cfg.n_particles == 200 and cfg.encounter_model == "sd-dem"
+        assert cfg.strain_end == 3e4 and cfg.volume_fraction == 1e-4
+        # Table 1 everywhere except the shear rate
+        assert phys == PhysicalParams(shear_rate=phys.shear_rate)
+    for case in cases:
+        assert sorted(c.seed for c, p in runs if (c.x_a, p.shear_rate) == case) == [1, 2, 3, 4, 5]
+    assert len({run_id(c, p) for c, p in runs}) == 30
+
+    small = paper_sweep(n_particles=20, encounter_model="ballistic", seeds=[7])
+    assert len(small) == 6
+    assert {c.n_particles for c, _ in small} == {20}
+    assert {c.strain_end for c, _ in small} == {SimulationConfig().strain_end}
+    with pytest.raises(ValueError, match="seeds"):
+        paper_sweep(seeds=[])
+    with pytest.raises(ValueError, match="encounter_model"):
+        paper_sweep(encounter_model="magic")
+
+
+def _parser():
+    parser = argparse.ArgumentParser(prog="heteroagg")
+    add_sweep_parser(parser.add_subparsers(dest="command", required=True))
+    return parser
+
+
+def test_cli_sweep_paper(tmp_path, capsys):
+    out = tmp_path / "paper"
+    argv = ["sweep", "paper", "--out", str(out), "--model", "ballistic", "--n-particles", "20",
+            "--strain-end", "2e4", "--seeds", "1", "--workers", "2", "--no-progress"]
+    args = _parser().parse_args(argv)
+    assert args.func(args) == 0
+    assert "6/6 runs finished" in capsys.readouterr().out
+    status = sweep_status(out)
+    assert status.height == 6 and (status["status"] == "done").all()
+    keys = set(load_sweep(out).select("x_a", "shear_rate").unique().collect().iter_rows())
+    assert keys == {(0.5, 10.0), (0.75, 10.0), (0.8, 10.0), (0.85, 10.0), (0.5, 50.0),
+                    (0.85, 50.0)}
+    with pytest.raises(SystemExit):
+        _parser().parse_args(["sweep", "paper", "--model", "ballistic"])  # --out is required
