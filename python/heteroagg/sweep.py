@@ -36,6 +36,7 @@ import traceback
 import uuid
 import warnings
 from collections.abc import Iterable, Sequence
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
@@ -469,9 +470,18 @@ def run_sweep(
         )
     if failures:
         rid, exc = failures[0]
+        if isinstance(exc, BrokenProcessPool):
+            hint = (
+                " (a worker process died; a script that calls run_sweep with the default pool "
+                "needs an `if __name__ == \"__main__\":` guard)"
+            )
+        elif manifest_path(root, rid).is_file():
+            hint = f" (see {manifest_path(root, rid)})"
+        else:
+            hint = ""
         raise RuntimeError(
             f"{len(failures)} of {len(pending)} run(s) failed; first: {rid}: "
-            f"{type(exc).__name__}: {exc} (see {manifest_path(root, rid)})"
+            f"{type(exc).__name__}: {exc}{hint}"
         ) from exc
     return paths
 
