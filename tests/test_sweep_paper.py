@@ -1,12 +1,12 @@
 """The paper's sweep definition and the ``heteroagg sweep paper`` command."""
 
-import argparse
 from collections import Counter
 
 import pytest
+from heteroagg.cli import main
 from heteroagg.config import PhysicalParams
 from heteroagg.simulation import SimulationConfig
-from heteroagg.sweep import add_sweep_parser, load_sweep, paper_sweep, run_id, sweep_status
+from heteroagg.sweep import load_sweep, paper_sweep, run_id, sweep_status
 
 
 def test_paper_sweep_set():
@@ -41,23 +41,20 @@ def test_paper_sweep_set():
         paper_sweep(encounter_model="magic")
 
 
-def _parser():
-    parser = argparse.ArgumentParser(prog="heteroagg")
-    add_sweep_parser(parser.add_subparsers(dest="command", required=True))
-    return parser
-
-
 def test_cli_sweep_paper(tmp_path, capsys):
     out = tmp_path / "paper"
     argv = ["sweep", "paper", "--out", str(out), "--model", "ballistic", "--n-particles", "20",
             "--strain-end", "2e4", "--seeds", "1", "--workers", "2", "--no-progress"]
-    args = _parser().parse_args(argv)
-    assert args.func(args) == 0
+    assert main(argv) == 0
     assert "6/6 runs finished" in capsys.readouterr().out
     status = sweep_status(out)
     assert status.height == 6 and (status["status"] == "done").all()
     keys = set(load_sweep(out).select("x_a", "shear_rate").unique().collect().iter_rows())
     assert keys == {(0.5, 10.0), (0.75, 10.0), (0.8, 10.0), (0.85, 10.0), (0.5, 50.0),
                     (0.85, 50.0)}
+    assert main(argv) == 0  # rerun: everything is skipped
+    assert "6/6 runs finished" in capsys.readouterr().out
+    assert main(argv[:-3] + ["--seeds", "0"]) == 2
+    assert "--seeds" in capsys.readouterr().err
     with pytest.raises(SystemExit):
-        _parser().parse_args(["sweep", "paper", "--model", "ballistic"])  # --out is required
+        main(["sweep", "paper", "--model", "ballistic"])  # --out is required

@@ -1,19 +1,64 @@
-"""Benchmarks: ``python -m heteroagg.bench <name> [options]`` (argparse subcommands).
+"""Benchmarks: ``python -m heteroagg.bench <subcommand>``.
 
-Every benchmark prints a small Markdown table of medians over repeats; timings on a shared
-machine are noisy, so compare medians only.
+Subcommands register through ``add_<name>_parser(subparsers)`` functions (see ``SUBCOMMANDS``).
+Timings on a shared machine are noisy: medians of repeats are reported.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
 import statistics
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from pathlib import Path
+
+
+def bench_mc(n_particles: int = 200, strain_end: float = 1e4, repeats: int = 5,
+             x_a: float = 0.5) -> dict:
+    """Ballistic Monte Carlo throughput: encounters per second of one realization (median over
+    ``repeats`` seeds), and the wall time of 2 realizations on 1 and on 2 threads."""
+    from heteroagg.simulation import SimulationConfig, run_realizations
+
+    cfg = SimulationConfig(x_a=x_a, n_particles=n_particles, strain_end=strain_end,
+                           encounter_model="ballistic")
+    rates, events = [], []
+    for seed in range(repeats):
+        t0 = time.perf_counter()
+        (r,) = run_realizations(cfg, [seed], threads=1)
+        dt = time.perf_counter() - t0
+        rates.append(r.events.height / dt)
+        events.append(r.events.height)
+    walls = {}
+    for threads in (1, 2):
+        samples = []
+        for k in range(max(1, repeats // 2)):
+            t0 = time.perf_counter()
+            run_realizations(cfg, [100 + 2 * k, 101 + 2 * k], threads=threads)
+            samples.append(time.perf_counter() - t0)
+        walls[threads] = statistics.median(samples)
+    return {
+        "model": "ballistic",
+        "n_particles": n_particles,
+        "strain_end": strain_end,
+        "median_events": statistics.median(events),
+        "events_per_second_median": statistics.median(rates),
+        "two_realizations_wall_s": {"1_thread": walls[1], "2_threads": walls[2]},
+        "parallel_efficiency": walls[1] / (2 * walls[2]),
+    }
+
+
+def add_mc_parser(sub) -> None:
+    p = sub.add_parser("mc", help="ballistic Monte Carlo events per second")
+    p.add_argument("--n-particles", type=int, default=200)
+    p.add_argument("--strain-end", type=float, default=1e4)
+    p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--x-a", type=float, default=0.5)
+    p.set_defaults(func=lambda a: bench_mc(a.n_particles, a.strain_end, a.repeats, a.x_a))
 
 
 # ---- sweep ------------------------------------------------------------------------------------
@@ -145,7 +190,7 @@ def _format_rows(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def _add_sweep(sub) -> None:
+def add_sweep_parser(sub) -> None:
     p = sub.add_parser("sweep", help="sweep throughput: local pool vs serial, Dask overhead")
     p.add_argument("--runs", type=int, default=8)
     p.add_argument("--workers", type=int, default=2)
@@ -156,7 +201,7 @@ def _add_sweep(sub) -> None:
     p.set_defaults(func=_run_sweep)
 
 
-def _run_sweep(args) -> int:
+def _run_sweep(args) -> dict:
     for name in ("runs", "workers", "n_particles", "repeats"):
         if getattr(args, name) < 1:
             raise ValueError(f"--{name.replace('_', '-')}: must be ≥ 1")
@@ -168,27 +213,24 @@ def _run_sweep(args) -> int:
         repeats=args.repeats,
         dask=not args.no_dask,
     )
-    print(_format_rows(rows))
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"\n{os.cpu_count()} cores, 1-min load average {load:.1f} at the end")
-    return 0
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    print(_format_rows(rows), file=sys.stderr)
+    return {"benchmark": "sweep", "cores": os.cpu_count(), "load_average_1min": load,
+            "rows": rows}
 
 
-# ---- entry point ------------------------------------------------------------------------------
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m heteroagg.bench", description=__doc__)
-    sub = parser.add_subparsers(dest="benchmark", required=True)
-    _add_sweep(sub)
-    return parser
+#: Subcommand registrars; other benchmarks add theirs here.
+SUBCOMMANDS = [add_mc_parser, add_sweep_parser]
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m heteroagg.bench")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for add in SUBCOMMANDS:
+        add(sub)
     args = parser.parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except ValueError as e:
-        parser.exit(2, f"bench: error: {e}\n")
+    print(json.dumps(args.func(args), indent=2))
+    return 0
 
 
 if __name__ == "__main__":

@@ -604,6 +604,17 @@ def add_sweep_parser(subparsers) -> None:
 
 
 def _run_sweep_paper(args) -> int:
+    try:
+        return _sweep_paper(args)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"interrupted; rerun the same command to resume {args.out}", file=sys.stderr)
+        return 130
+
+
+def _sweep_paper(args) -> int:
     if args.seeds < 1:
         raise ValueError(f"--seeds: must be ≥ 1, got {args.seeds}")
     runs = paper_sweep(
