@@ -129,7 +129,9 @@ def bench_sweep(
         return d
 
     times: dict[str, list[float]] = {
-        k: [] for k in ("serial", "cold", "warm", "t_serial", "t_pool", "t_dask")
+        k: []
+        for k in ("serial", "cold", "warm", "t_serial", "t_pool", "t_dask")
+        + ("cpu_serial", "cpu_cold", "cpu_warm")
     }
     try:
         _serial(configs[:1], fresh("warmup"))  # imports, page cache
@@ -141,6 +143,8 @@ def bench_sweep(
                     _timed_sweep(configs, fresh("cold"), max_workers=workers)
                 )
                 times["warm"].append(_timed_sweep(configs, fresh("warm"), executor=pool))
+                for name in ("serial", "cold", "warm"):
+                    times[f"cpu_{name}"].append(_engine_cpu(tmp / name))
                 times["t_serial"].append(_serial(trivial, fresh("t_serial")))
                 times["t_pool"].append(_timed_sweep(trivial, fresh("t_pool"), executor=pool))
         if dask:
@@ -165,28 +169,40 @@ def bench_sweep(
     med = {k: statistics.median(v) for k, v in times.items() if v}
     rows = [
         {"case": f"{n_runs} ballistic runs (N0={n_particles}), serial", "seconds": med["serial"],
-         "efficiency": None},
+         "engine_cpu": med["cpu_serial"], "efficiency": None},
         {"case": f"same, pool of {workers} (cold: incl. start-up)", "seconds": med["cold"],
-         "efficiency": med["serial"] / (workers * med["cold"])},
+         "engine_cpu": med["cpu_cold"], "efficiency": med["serial"] / (workers * med["cold"])},
         {"case": f"same, pool of {workers} (warm)", "seconds": med["warm"],
-         "efficiency": med["serial"] / (workers * med["warm"])},
+         "engine_cpu": med["cpu_warm"], "efficiency": med["serial"] / (workers * med["warm"])},
         {"case": f"overhead per run, local pool ({n_runs} trivial runs)",
-         "seconds": (workers * med["t_pool"] - med["t_serial"]) / n_runs, "efficiency": None},
+         "seconds": (workers * med["t_pool"] - med["t_serial"]) / n_runs, "engine_cpu": None,
+         "efficiency": None},
     ]
     if "t_dask" in med:
         rows.append(
             {"case": f"overhead per run, Dask LocalCluster ({workers} procs)",
              "seconds": (workers * med["t_dask"] - med["t_serial"]) / n_runs,
-             "efficiency": None}
+             "engine_cpu": None, "efficiency": None}
         )
     return rows
 
 
+def _engine_cpu(out: Path) -> float:
+    """Σ engine CPU seconds of the runs of a sweep directory (from the manifests)."""
+    return sum(
+        json.loads(p.read_text())["cpu_seconds"] for p in (out / "_runs").glob("*.json")
+    )
+
+
 def _format_rows(rows: list[dict]) -> str:
-    lines = ["| case | median time (s) | parallel efficiency |", "|---|---:|---:|"]
+    lines = [
+        "| case | median wall (s) | engine CPU (s) | parallel efficiency |",
+        "|---|---:|---:|---:|",
+    ]
     for r in rows:
         eff = "" if r["efficiency"] is None else f"{r['efficiency']:.2f}"
-        lines.append(f"| {r['case']} | {r['seconds']:.3f} | {eff} |")
+        cpu = "" if r["engine_cpu"] is None else f"{r['engine_cpu']:.2f}"
+        lines.append(f"| {r['case']} | {r['seconds']:.3f} | {cpu} | {eff} |")
     return "\n".join(lines)
 
 

@@ -284,7 +284,7 @@ def run_one(config: dict[str, Any], params: dict[str, Any], out_dir: str) -> dic
         "pid": os.getpid(),
     }
     resumed = ckpt.is_file()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     try:
         result = Simulation(cfg, phys).run(progress=False, checkpoint=ckpt, resume=True)
     except Exception as exc:
@@ -297,15 +297,20 @@ def run_one(config: dict[str, Any], params: dict[str, Any], out_dir: str) -> dic
         )
         _write_json_atomic(manifest, root, manifest_path(root, rid))
         raise
-    wall = time.perf_counter() - t0
+    # wall and CPU seconds of this session of the simulation (CPU: this thread, which runs the
+    # engine); their ratio shows how much the run competed for a core.
+    wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
     stop = result.stop_reason
-    manifest.update(wall_seconds=wall, resumed=resumed, stop_reason=stop, skipped=False)
+    manifest.update(
+        wall_seconds=wall, cpu_seconds=cpu, resumed=resumed, stop_reason=stop, skipped=False
+    )
     if stop == "wall_time_limit":
         # Unfinished: keep the checkpoint, write no tables; the next sweep resumes it.
         manifest.update(status="interrupted")
         _write_json_atomic(manifest, root, manifest_path(root, rid))
         return manifest
 
+    t1 = time.perf_counter()
     files: dict[str, str] = {}
     rows: dict[str, int] = {}
     meta = {
@@ -321,7 +326,13 @@ def run_one(config: dict[str, Any], params: dict[str, Any], out_dir: str) -> dic
         _write_parquet_atomic(df, root, target, {**meta, "heteroagg.table": table})
         files[table] = target.relative_to(root).as_posix()
         rows[table] = df.height
-    manifest.update(status="done", files=files, rows=rows, finished_at=time.time())
+    manifest.update(
+        status="done",
+        files=files,
+        rows=rows,
+        write_seconds=time.perf_counter() - t1,
+        finished_at=time.time(),
+    )
     # The manifest goes last: a run counts as finished only once all its tables are in place.
     _write_json_atomic(manifest, root, manifest_path(root, rid))
     if ckpt.exists():
