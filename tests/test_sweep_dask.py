@@ -54,6 +54,9 @@ def test_dask_cluster_matches_local_pool(tmp_path):
     assert ts["run_id"].n_unique() == 5
     assert set(ts["shear_rate"].unique()) == {10.0, 50.0}
     assert all(read_manifest(p)["status"] == "done" for p in dask_paths)
+    # Dask worker processes run each realization with one Rust thread (unless set otherwise)
+    threads = os.environ.get("RAYON_NUM_THREADS", "1")
+    assert all(read_manifest(p)["rayon_num_threads"] == threads for p in dask_paths)
     assert pl.scan_parquet(tmp_path / "dask" / "events", hive_partitioning=True).select(
         pl.len()
     ).collect().item() == _dataset(tmp_path / "local", "events").height

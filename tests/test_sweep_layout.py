@@ -52,6 +52,7 @@ def test_layout_files_and_manifests(sweep_dir):
         assert path == manifest_path(out, rid)
         m = read_manifest(path)
         assert m["status"] == "done" and m["run_id"] == rid
+        assert m["rayon_num_threads"] == "1"  # set by the pool initializer
         assert SimulationConfig.from_dict(m["config"]) == cfg
         assert PhysicalParams.from_dict(m["params"]) == phys
         for table in TABLES:

@@ -282,6 +282,7 @@ def run_one(config: dict[str, Any], params: dict[str, Any], out_dir: str) -> dic
         "partition": partition_values(cfg, phys),
         "host": os.uname().nodename if hasattr(os, "uname") else "",
         "pid": os.getpid(),
+        "rayon_num_threads": os.environ.get("RAYON_NUM_THREADS"),
     }
     resumed = ckpt.is_file()
     t0, c0 = time.perf_counter(), time.thread_time()
