@@ -5,6 +5,13 @@ Units: the public API is SI (radius in m, shear rate in 1/s, times in s, volumes
 particle coordinates and the cluster radii (``r_outer``, ``r_g``) in the snapshot tables, and the
 offsets in the events table, are in units of the primary radius a, as SPEC §4 sets up the
 encounters.
+
+Checkpoints are the engine's own checksummed binary format (no pickle), written atomically;
+a resumed run is bit-for-bit the uninterrupted one (except the informative ``wall_time``
+column of the events). The engine runs in chunks (``Simulation.chunk_events`` encounters or
+``Simulation.chunk_seconds`` of wall time, at least one encounter) with the GIL released;
+Ctrl-C, progress updates and periodic checkpoints are handled between chunks, so an
+interrupt waits for the encounter in progress to finish.
 """
 
 from __future__ import annotations
@@ -210,6 +217,7 @@ def _core_config(config: SimulationConfig, params_dict: dict[str, Any]) -> dict[
     d["shear_rate"] = params_dict["shear_rate"]
     d["radius"] = params_dict["radius"]
     d["model_params"] = json.dumps(params_dict, sort_keys=True)
+    d["physical"] = {k: float(v) for k, v in params_dict.items() if _is_real(v)}
     d["meta"] = json.dumps({"config": config.to_dict(), "params": params_dict}, sort_keys=True)
     return d
 
@@ -265,6 +273,14 @@ class SimulationResult:
     @property
     def seed(self) -> int:
         return self.config.seed
+
+    def __repr__(self) -> str:
+        ts = self.timeseries
+        last = ts.row(-1, named=True) if ts.height else {"strain": 0.0, "mean_size": 1.0}
+        return (f"SimulationResult(x_a={self.config.x_a}, n_particles={self.config.n_particles}, "
+                f"seed={self.seed}, model={self.config.encounter_model!r}, "
+                f"encounters={self.events.height}, strain={last['strain']:.6g}, "
+                f"mean_size={last['mean_size']:.4g}, stop_reason={self.stop_reason!r})")
 
     @property
     def complete(self) -> bool:
