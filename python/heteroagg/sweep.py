@@ -59,7 +59,8 @@ TMP_DIR = "_tmp"
 
 #: Compositions x_A of the paper at γ̇ = 10 1/s (Figs 4–10).
 PAPER_COMPOSITIONS: tuple[float, ...] = (0.50, 0.75, 0.80, 0.85)
-#: Compositions x_A of the paper's γ̇ = 50 1/s runs (Fig. 5, empty symbols).
+#: Compositions x_A of the paper's γ̇ = 50 1/s runs (Fig. 5, empty symbols; the text says "two
+#: population compositions" without naming them: the two extremes of the set are used).
 PAPER_HIGH_SHEAR_COMPOSITIONS: tuple[float, ...] = (0.50, 0.85)
 #: Shear rates of the paper (1/s).
 PAPER_SHEAR_RATES: tuple[float, float] = (10.0, 50.0)
@@ -454,11 +455,10 @@ def run_sweep(
     own = executor is None and bool(pending)
     if own:
         executor = default_executor(max_workers or min(_cpu_count(), len(pending)))
+    futures: dict[cf.Future, str] = {}
     try:
-        futures = {
-            executor.submit(run_one, c.to_dict(), p.to_dict(), str(root)): rid
-            for rid, (c, p) in pending.items()
-        }
+        for rid, (c, p) in pending.items():
+            futures[executor.submit(run_one, c.to_dict(), p.to_dict(), str(root))] = rid
         for fut in cf.as_completed(futures):
             rid = futures[fut]
             try:
@@ -469,6 +469,12 @@ def run_sweep(
                 if manifest.get("status") == "interrupted":
                     interrupted.append(rid)
             bar.update(1)
+    except BaseException:
+        # Ctrl-C or an error here: do not leave queued runs behind on an external executor
+        # (runs already started keep their checkpoints and resume on the next sweep).
+        for fut in futures:
+            fut.cancel()
+        raise
     finally:
         bar.close()
         if own:
