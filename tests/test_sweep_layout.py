@@ -170,3 +170,19 @@ def test_bad_input(tmp_path):
         load_sweep(tmp_path, "nonsense")
     with pytest.raises(ValueError, match="out_dir"):
         load_sweep(tmp_path / "missing")
+
+
+def test_runs_with_empty_tables_scan_together(tmp_path):
+    """A run without encounters (empty events/clusters/particles) and a normal run form one
+    readable dataset per table."""
+    empty, full = tiny(0.5, 2, strain_end=1e3), tiny(0.5, 1)
+    with ThreadPoolExecutor(2) as ex:
+        run_sweep([empty, full], tmp_path, executor=ex)
+    for table in TABLES:
+        df = load_sweep(tmp_path, table).collect()
+        assert set(df["run_id"]) <= {run_id(empty), run_id(full)}
+        assert df.filter(pl.col("run_id") == run_id(full)).height > 0, table
+    events = load_sweep(tmp_path, "events").collect()
+    assert run_id(empty) not in set(events["run_id"])
+    ts = load_sweep(tmp_path).filter(pl.col("run_id") == run_id(empty)).collect()
+    assert ts.height == 1 and ts["encounter"].to_list() == [0]
