@@ -175,7 +175,7 @@ def test_bad_input(tmp_path):
 def test_runs_with_empty_tables_scan_together(tmp_path):
     """A run without encounters (empty events/clusters/particles) and a normal run form one
     readable dataset per table."""
-    empty, full = tiny(0.5, 2, strain_end=1e3), tiny(0.5, 1)
+    empty, full = tiny(0.5, 2, strain_end=1.0), tiny(0.5, 1)
     with ThreadPoolExecutor(2) as ex:
         run_sweep([empty, full], tmp_path, executor=ex)
     for table in TABLES:
