@@ -135,7 +135,7 @@ def bench_sweep(
     from heteroagg.sweep import default_executor
 
     configs = _sweep_configs(n_runs, n_particles, strain_end, snapshot_every)
-    trivial = _sweep_configs(n_runs, 20, 1e3, 100)
+    trivial = _sweep_configs(n_runs, 20, 1.0, 100)  # no encounters: cost is all overhead
     tmp = Path(tempfile.mkdtemp(prefix="heteroagg-bench-"))
 
     def fresh(name: str) -> Path:
