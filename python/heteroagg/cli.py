@@ -18,6 +18,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from heteroagg.sweep import add_sweep_parser
+
 log = logging.getLogger("heteroagg.cli")
 
 #: File name of the run checkpoint inside the output directory.
@@ -147,7 +149,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 
 #: Subcommand registrars, in help order. Further subcommands add their function here.
-SUBCOMMANDS = [add_run_parser, add_plot_parser]
+SUBCOMMANDS = [add_run_parser, add_plot_parser, add_sweep_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:
