@@ -18,6 +18,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from heteroagg.demo import add_demo_parser
 from heteroagg.sweep import add_sweep_parser
 
 log = logging.getLogger("heteroagg.cli")
@@ -149,7 +150,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 
 #: Subcommand registrars, in help order. Further subcommands add their function here.
-SUBCOMMANDS = [add_run_parser, add_plot_parser, add_sweep_parser]
+SUBCOMMANDS = [add_demo_parser, add_run_parser, add_plot_parser, add_sweep_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:
