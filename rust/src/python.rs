@@ -31,5 +31,282 @@ pub(crate) fn to_py_err(e: HeteroaggError) -> PyErr {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("HeteroaggError", m.py().get_type::<PyHeteroaggError>())?;
+    analysis_py::register(m)?;
     Ok(())
+}
+
+/// Bindings of `crate::analysis` (SPEC §7). Lengths in the unit of the positions.
+mod analysis_py {
+    use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
+    use pyo3::exceptions::PyValueError;
+    use pyo3::prelude::*;
+    use pyo3::types::PyDict;
+
+    use super::to_py_err;
+    use crate::analysis::{self, AnalysisOptions, SurfaceMethod};
+
+    fn points(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 3]>> {
+        let v = a.as_array();
+        if v.ncols() != 3 {
+            return Err(PyValueError::new_err(format!(
+                "{name}: expected shape (N, 3), got (N, {})",
+                v.ncols()
+            )));
+        }
+        Ok(v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
+    }
+
+    fn codes(name: &str, a: &PyReadonlyArray1<'_, i64>) -> PyResult<Vec<u8>> {
+        a.as_array()
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| match t {
+                0 | 1 => Ok(t as u8),
+                _ => Err(PyValueError::new_err(format!(
+                    "{name}: entry {i} is {t}, expected 0 (A) or 1 (B)"
+                ))),
+            })
+            .collect()
+    }
+
+    fn code(name: &str, t: i64) -> PyResult<u8> {
+        match t {
+            0 | 1 => Ok(t as u8),
+            _ => Err(PyValueError::new_err(format!(
+                "{name}: must be 0 (A) or 1 (B), got {t}"
+            ))),
+        }
+    }
+
+    #[pyfunction]
+    #[pyo3(signature = (positions, types, radius, contact_gap=0.0))]
+    fn analysis_coordination_numbers<'py>(
+        py: Python<'py>,
+        positions: PyReadonlyArray2<'py, f64>,
+        types: PyReadonlyArray1<'py, i64>,
+        radius: f64,
+        contact_gap: f64,
+    ) -> PyResult<Bound<'py, PyArray1<u32>>> {
+        let (p, t) = (points("positions", &positions)?, codes("types", &types)?);
+        let nc = py
+            .detach(|| analysis::coordination_numbers(&p, &t, radius, contact_gap))
+            .map_err(to_py_err)?;
+        Ok(PyArray1::from_vec(py, nc))
+    }
+
+    #[pyfunction]
+    #[pyo3(signature = (positions, types, radius, center=1, ends=0, contact_gap=0.0))]
+    fn analysis_three_particle_angles<'py>(
+        py: Python<'py>,
+        positions: PyReadonlyArray2<'py, f64>,
+        types: PyReadonlyArray1<'py, i64>,
+        radius: f64,
+        center: i64,
+        ends: i64,
+        contact_gap: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (p, t) = (points("positions", &positions)?, codes("types", &types)?);
+        let (c, e) = (code("center", center)?, code("ends", ends)?);
+        let th = py
+            .detach(|| analysis::three_particle_angles(&p, &t, radius, c, e, contact_gap))
+            .map_err(to_py_err)?;
+        Ok(PyArray1::from_vec(py, th))
+    }
+
+    /// Per-view dart counts: (hits_a, hits_b, darts, half_side) arrays, one entry per view.
+    #[pyfunction]
+    #[pyo3(signature = (positions, types, radius, method="paper", orientations=100,
+                        darts=100_000, seed=0, rotations=None))]
+    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    fn analysis_surface_counts<'py>(
+        py: Python<'py>,
+        positions: PyReadonlyArray2<'py, f64>,
+        types: PyReadonlyArray1<'py, i64>,
+        radius: f64,
+        method: &str,
+        orientations: usize,
+        darts: u64,
+        seed: u64,
+        rotations: Option<PyReadonlyArray3<'py, f64>>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<u64>>,
+        Bound<'py, PyArray1<u64>>,
+        Bound<'py, PyArray1<u64>>,
+        Bound<'py, PyArray1<f64>>,
+    )> {
+        let (p, t) = (points("positions", &positions)?, codes("types", &types)?);
+        let m = SurfaceMethod::parse(method).map_err(to_py_err)?;
+        let rots: Option<Vec<[[f64; 3]; 3]>> = match rotations {
+            None => None,
+            Some(r) => {
+                let v = r.as_array();
+                if v.shape()[1] != 3 || v.shape()[2] != 3 {
+                    return Err(PyValueError::new_err("rotations: expected shape (K, 3, 3)"));
+                }
+                Some(
+                    v.outer_iter()
+                        .map(|q| {
+                            let mut out = [[0.0; 3]; 3];
+                            for a in 0..3 {
+                                for b in 0..3 {
+                                    out[a][b] = q[[a, b]];
+                                }
+                            }
+                            out
+                        })
+                        .collect(),
+                )
+            }
+        };
+        let counts = py
+            .detach(|| match &rots {
+                None => analysis::surface_counts(&p, &t, radius, m, orientations, darts, seed),
+                Some(r) => {
+                    analysis::surface_counts_for_rotations(&p, &t, radius, m, r, darts, seed)
+                }
+            })
+            .map_err(to_py_err)?;
+        Ok((
+            PyArray1::from_vec(py, counts.iter().map(|c| c.hits_a).collect()),
+            PyArray1::from_vec(py, counts.iter().map(|c| c.hits_b).collect()),
+            PyArray1::from_vec(py, counts.iter().map(|c| c.darts).collect()),
+            PyArray1::from_vec(py, counts.iter().map(|c| c.half_side).collect()),
+        ))
+    }
+
+    #[pyfunction]
+    #[pyo3(signature = (positions, types, radius, method="paper", orientations=100,
+                        darts=100_000, seed=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn analysis_surface_composition<'py>(
+        py: Python<'py>,
+        positions: PyReadonlyArray2<'py, f64>,
+        types: PyReadonlyArray1<'py, i64>,
+        radius: f64,
+        method: &str,
+        orientations: usize,
+        darts: u64,
+        seed: u64,
+    ) -> PyResult<f64> {
+        let (p, t) = (points("positions", &positions)?, codes("types", &types)?);
+        let m = SurfaceMethod::parse(method).map_err(to_py_err)?;
+        py.detach(|| analysis::surface_composition(&p, &t, radius, m, orientations, darts, seed))
+            .map_err(to_py_err)
+    }
+
+    #[pyfunction]
+    fn analysis_outer_radius(positions: PyReadonlyArray2<'_, f64>, radius: f64) -> PyResult<f64> {
+        analysis::outer_radius(&points("positions", &positions)?, radius).map_err(to_py_err)
+    }
+
+    #[pyfunction]
+    #[pyo3(signature = (positions, radius, include_sphere_inertia=false))]
+    fn analysis_radius_of_gyration(
+        positions: PyReadonlyArray2<'_, f64>,
+        radius: f64,
+        include_sphere_inertia: bool,
+    ) -> PyResult<f64> {
+        analysis::radius_of_gyration(
+            &points("positions", &positions)?,
+            radius,
+            include_sphere_inertia,
+        )
+        .map_err(to_py_err)
+    }
+
+    /// Batch analysis of clusters stored back to back: cluster c is rows
+    /// offsets[c]..offsets[c+1] of `positions`/`types`. Returns a dict of column arrays.
+    #[pyfunction]
+    #[pyo3(signature = (positions, types, offsets, radius, contact_gap=0.0, paper=true,
+                        accessible=false, orientations=100, darts=100_000, seed=0,
+                        include_sphere_inertia=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn analysis_analyse_clusters<'py>(
+        py: Python<'py>,
+        positions: PyReadonlyArray2<'py, f64>,
+        types: PyReadonlyArray1<'py, i64>,
+        offsets: PyReadonlyArray1<'py, i64>,
+        radius: f64,
+        contact_gap: f64,
+        paper: bool,
+        accessible: bool,
+        orientations: usize,
+        darts: u64,
+        seed: u64,
+        include_sphere_inertia: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (p, t) = (points("positions", &positions)?, codes("types", &types)?);
+        if p.len() != t.len() {
+            return Err(PyValueError::new_err(
+                "types: length does not match positions",
+            ));
+        }
+        let off: Vec<i64> = offsets.as_array().to_vec();
+        if off.is_empty()
+            || off[0] != 0
+            || *off.last().unwrap() != p.len() as i64
+            || off.windows(2).any(|w| w[1] < w[0])
+        {
+            return Err(PyValueError::new_err(
+                "offsets: must start at 0, be non-decreasing and end at len(positions)",
+            ));
+        }
+        let clusters: Vec<(&[[f64; 3]], &[u8])> = off
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (w[0] as usize, w[1] as usize);
+                (&p[a..b], &t[a..b])
+            })
+            .collect();
+        let opts = AnalysisOptions {
+            contact_gap,
+            paper,
+            accessible,
+            orientations,
+            darts,
+            seed,
+            include_sphere_inertia,
+        };
+        let res = py
+            .detach(|| analysis::analyse_clusters(&clusters, radius, &opts))
+            .map_err(to_py_err)?;
+        let d = PyDict::new(py);
+        let col_u = |f: fn(&analysis::ClusterStructure) -> usize| -> Vec<u64> {
+            res.iter().map(|r| f(r) as u64).collect()
+        };
+        let col_f =
+            |f: fn(&analysis::ClusterStructure) -> f64| -> Vec<f64> { res.iter().map(f).collect() };
+        d.set_item("P", PyArray1::from_vec(py, col_u(|r| r.p)))?;
+        d.set_item("n_A", PyArray1::from_vec(py, col_u(|r| r.n_a)))?;
+        d.set_item("n_B", PyArray1::from_vec(py, col_u(|r| r.n_b)))?;
+        d.set_item("R_outer", PyArray1::from_vec(py, col_f(|r| r.r_outer)))?;
+        d.set_item("R_g", PyArray1::from_vec(py, col_f(|r| r.r_g)))?;
+        d.set_item(
+            "n_c_minority_mean",
+            PyArray1::from_vec(py, col_f(|r| r.n_c_minority_mean)),
+        )?;
+        d.set_item(
+            "theta_mean",
+            PyArray1::from_vec(py, col_f(|r| r.theta_mean)),
+        )?;
+        d.set_item("theta_std", PyArray1::from_vec(py, col_f(|r| r.theta_std)))?;
+        d.set_item("n_theta", PyArray1::from_vec(py, col_u(|r| r.n_theta)))?;
+        d.set_item("phi_a", PyArray1::from_vec(py, col_f(|r| r.phi_a)))?;
+        d.set_item(
+            "phi_a_accessible",
+            PyArray1::from_vec(py, col_f(|r| r.phi_a_accessible)),
+        )?;
+        Ok(d)
+    }
+
+    pub(super) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        m.add_function(wrap_pyfunction!(analysis_coordination_numbers, m)?)?;
+        m.add_function(wrap_pyfunction!(analysis_three_particle_angles, m)?)?;
+        m.add_function(wrap_pyfunction!(analysis_surface_counts, m)?)?;
+        m.add_function(wrap_pyfunction!(analysis_surface_composition, m)?)?;
+        m.add_function(wrap_pyfunction!(analysis_outer_radius, m)?)?;
+        m.add_function(wrap_pyfunction!(analysis_radius_of_gyration, m)?)?;
+        m.add_function(wrap_pyfunction!(analysis_analyse_clusters, m)?)?;
+        Ok(())
+    }
 }

@@ -350,7 +350,7 @@ pub fn surface_counts_for_rotations(
             for b in 0..3 {
                 let dot: f64 = (0..3).map(|c| q[a][c] * q[b][c]).sum();
                 let want = if a == b { 1.0 } else { 0.0 };
-                if !((dot - want).abs() <= 1e-9) {
+                if !dot.is_finite() || (dot - want).abs() > 1e-9 {
                     return Err(HeteroaggError::invalid(
                         "rotations",
                         format!("matrix {k} is not orthonormal (row {a}·row {b} = {dot})"),

@@ -1,0 +1,430 @@
+"""Cluster structure analysis (SPEC §7; paper "Cluster Characterization", Figs 7–10).
+
+Units: every function here is unit-agnostic. ``positions`` (N, 3) are particle centres and
+``radius`` is the primary-particle radius a *in the same unit* (SI metres, or radii with
+``radius=1``); lengths come back in that unit, angles in degrees.
+
+Types are integer codes: 0 = A (majority), 1 = B (minority). Two particles are in contact when
+their gap h = |r_ij| − 2a ≤ ``contact_gap`` (SPEC §4; the simulation uses ``contact_gap=0``, and
+its bonded pairs overlap slightly). Clusters built by hand at exactly 2a may, through rounding,
+sit a hair above contact: pass a tiny positive ``contact_gap`` (e.g. 1e-9 a) for those.
+
+The heavy lifting is done in Rust (``heteroagg._core``); the dart method runs its orientations in
+parallel with one random stream per orientation, so results do not depend on the thread count.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import polars as pl
+
+from heteroagg import _core
+
+__all__ = [
+    "ClusterStructure",
+    "SurfaceCounts",
+    "analyse_clusters",
+    "coordination_numbers",
+    "minority_coordination",
+    "outer_radius",
+    "radius_of_gyration",
+    "surface_composition",
+    "surface_counts",
+    "three_particle_angles",
+]
+
+SURFACE_METHODS = ("paper", "accessible")
+
+
+# ----------------------------------------------------------------------------------- validation
+def _positions(positions, name: str = "positions", allow_empty: bool = True) -> np.ndarray:
+    try:
+        pos = np.ascontiguousarray(positions, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: not convertible to a float array ({exc})") from None
+    if pos.ndim != 2 or pos.shape[1] != 3:
+        raise ValueError(f"{name}: expected shape (N, 3), got {pos.shape}")
+    if not allow_empty and pos.shape[0] == 0:
+        raise ValueError(f"{name}: cluster is empty")
+    if not np.all(np.isfinite(pos)):
+        raise ValueError(f"{name}: contains NaN or infinite values")
+    return pos
+
+
+def _types(types, n: int, name: str = "types") -> np.ndarray:
+    t = np.asarray(types)
+    if t.ndim != 1 or t.shape[0] != n:
+        raise ValueError(f"{name}: expected shape ({n},), got {t.shape}")
+    if t.dtype.kind == "b":
+        t = t.astype(np.int64)
+    elif t.dtype.kind == "f":
+        if not np.all(np.isfinite(t)) or np.any(t != np.round(t)):
+            raise ValueError(f"{name}: values must be the integer codes 0 (A) or 1 (B)")
+    elif t.dtype.kind not in "iu":
+        raise ValueError(f"{name}: expected integer codes 0 (A) or 1 (B), got dtype {t.dtype}")
+    t = t.astype(np.int64)
+    bad = ~np.isin(t, (0, 1))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{name}: entry {i} is {t[i]}, expected 0 (A) or 1 (B)")
+    return np.ascontiguousarray(t)
+
+
+def _positive(value, name: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: must be a number, got {value!r}") from None
+    if not (np.isfinite(v) and v > 0):
+        raise ValueError(f"{name}: must be finite and > 0, got {value!r}")
+    return v
+
+
+def _gap(contact_gap, radius: float) -> float:
+    try:
+        g = float(contact_gap)
+    except (TypeError, ValueError):
+        raise ValueError(f"contact_gap: must be a number, got {contact_gap!r}") from None
+    if not np.isfinite(g) or g <= -2.0 * radius:
+        raise ValueError(f"contact_gap: must be finite and > -2*radius, got {contact_gap!r}")
+    return g
+
+
+def _count(value, name: str, upper: int = 2**63 - 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name}: must be an integer, got {value!r}")
+    if not 1 <= int(value) <= upper:
+        raise ValueError(f"{name}: must be in 1..{upper}, got {value}")
+    return int(value)
+
+
+def _seed(seed) -> int:
+    if (
+        isinstance(seed, bool)
+        or not isinstance(seed, (int, np.integer))
+        or not (0 <= int(seed) < 2**64)
+    ):
+        raise ValueError(f"seed: must be an integer in [0, 2**64), got {seed!r}")
+    return int(seed)
+
+
+def _method(method) -> str:
+    if method not in SURFACE_METHODS:
+        raise ValueError(f"method: expected one of {SURFACE_METHODS}, got {method!r}")
+    return method
+
+
+def _type_code(value, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value not in (0, 1):
+        raise ValueError(f"{name}: must be 0 (A) or 1 (B), got {value!r}")
+    return int(value)
+
+
+def _cluster(positions, types, radius, allow_empty: bool = True):
+    pos = _positions(positions, allow_empty=allow_empty)
+    return pos, _types(types, pos.shape[0]), _positive(radius, "radius")
+
+
+# ------------------------------------------------------------------------------ single cluster
+def coordination_numbers(positions, types, radius, contact_gap: float = 0.0) -> np.ndarray:
+    """Number of contacts of every particle (gap h = |r| − 2a ≤ ``contact_gap``), int64 (N,).
+
+    Cell-list search, O(N). ``radius`` and ``contact_gap`` in the unit of ``positions``.
+    """
+    pos, t, a = _cluster(positions, types, radius)
+    g = _gap(contact_gap, a)
+    return np.asarray(_core.analysis_coordination_numbers(pos, t, a, g), dtype=np.int64)
+
+
+def minority_coordination(positions, types, radius, contact_gap: float = 0.0) -> float:
+    """Mean coordination number of the B (minority, type 1) particles, counting contacts with
+    either type (paper Fig 9); NaN if the cluster has no B."""
+    nc = coordination_numbers(positions, types, radius, contact_gap)
+    t = _types(types, nc.shape[0])
+    return float(nc[t == 1].mean()) if np.any(t == 1) else float("nan")
+
+
+def three_particle_angles(
+    positions, types, radius, center: int = 1, ends: int = 0, contact_gap: float = 0.0
+) -> np.ndarray:
+    """Three-particle angles in degrees (SPEC §7, paper eq 13).
+
+    For every particle of type ``center`` and every unordered pair of its contacting neighbours of
+    type ``ends``: θ = 2 arcsin(d / (4a)), d the distance between the two end particles (the
+    arcsin argument is clamped to [−1, 1]). Defaults give the paper's θ_ABA (B centre, A ends).
+    """
+    pos, t, a = _cluster(positions, types, radius)
+    c, e = _type_code(center, "center"), _type_code(ends, "ends")
+    g = _gap(contact_gap, a)
+    return np.asarray(_core.analysis_three_particle_angles(pos, t, a, c, e, g))
+
+
+class SurfaceCounts(NamedTuple):
+    """Per-view dart counts of :func:`surface_counts` (arrays of length = number of views)."""
+
+    hits_a: np.ndarray
+    hits_b: np.ndarray
+    darts: np.ndarray
+    half_side: np.ndarray  # R, half side of the dart square, unit of the positions
+
+    @property
+    def phi_a(self) -> np.ndarray:
+        """φ_A of each view (NaN for a view without hits)."""
+        hits = self.hits_a + self.hits_b
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(hits > 0, self.hits_a / np.maximum(hits, 1), np.nan)
+
+
+def surface_counts(
+    positions,
+    types,
+    radius,
+    method: str = "paper",
+    orientations: int = 100,
+    darts: int = 100_000,
+    seed: int = 0,
+    rotations=None,
+) -> SurfaceCounts:
+    """Dart counts per view (see :func:`surface_composition`).
+
+    ``rotations`` (K, 3, 3), optional: explicit orthonormal view matrices (rows x', y', view axis
+    z'; the viewer sits at +z') instead of ``orientations`` random ones. View k draws its darts
+    from random stream k.
+    """
+    pos, t, a = _cluster(positions, types, radius, allow_empty=False)
+    m = _method(method)
+    d = _count(darts, "darts")
+    s = _seed(seed)
+    if rotations is None:
+        k = _count(orientations, "orientations", 2**32 - 1)
+        out = _core.analysis_surface_counts(pos, t, a, m, k, d, s, None)
+    else:
+        rot = np.ascontiguousarray(rotations, dtype=np.float64)
+        if rot.ndim == 2:
+            rot = rot[None]
+        if rot.ndim != 3 or rot.shape[1:] != (3, 3) or rot.shape[0] == 0:
+            raise ValueError(f"rotations: expected shape (K, 3, 3), got {rot.shape}")
+        if not np.all(np.isfinite(rot)):
+            raise ValueError("rotations: contains NaN or infinite values")
+        out = _core.analysis_surface_counts(pos, t, a, m, rot.shape[0], d, s, rot)
+    return SurfaceCounts(*(np.asarray(x) for x in out))
+
+
+def surface_composition(
+    positions,
+    types,
+    radius,
+    method: str = "paper",
+    orientations: int = 100,
+    darts: int = 100_000,
+    seed: int = 0,
+) -> float:
+    """Surface composition φ_A by the dart method (SPEC §7), averaged over random orientations.
+
+    Each view: rotate the cluster by an orientation uniform on SO(3), project along the view axis,
+    throw ``darts`` darts uniformly in [−R, R]² around the projected centre of mass, R = (largest
+    projected centre distance) + r_hit, which encloses the projection. Per view
+    φ_A,k = darts on A / darts on the cluster; the result is the mean of φ_A,k over views
+    (ratios averaged, as the paper averages over orientations).
+
+    - ``method="paper"``: r_hit = a; a dart belongs to the front-most surface it lands on.
+    - ``method="accessible"``: a probe sphere of radius a, centred on the dart's line, is lowered
+      along the view axis and stops at the first particle it touches (r_hit = 2a); surface buried
+      in crevices no other particle can reach is never counted (the flaw the paper notes).
+
+    Paper settings: 100 orientations × 10⁵ darts. Statistical error per view ≈
+    sqrt(φ(1−φ)/hits); see :func:`surface_counts` for the per-view numbers.
+    """
+    pos, t, a = _cluster(positions, types, radius, allow_empty=False)
+    return float(
+        _core.analysis_surface_composition(
+            pos,
+            t,
+            a,
+            _method(method),
+            _count(orientations, "orientations", 2**32 - 1),
+            _count(darts, "darts"),
+            _seed(seed),
+        )
+    )
+
+
+def outer_radius(positions, radius) -> float:
+    """Outer radius R_outer = max_p |x_p − x_cm| + a (unit of the positions)."""
+    pos = _positions(positions, allow_empty=False)
+    return float(_core.analysis_outer_radius(pos, _positive(radius, "radius")))
+
+
+def radius_of_gyration(positions, radius=1.0, include_sphere_inertia: bool = False) -> float:
+    """Radius of gyration of the particle centres, sqrt(mean |x_p − x_cm|²).
+
+    With ``include_sphere_inertia=True`` each sphere's own (3/5)a² is added under the root
+    (solid spheres; a lone sphere then has R_g = sqrt(3/5) a instead of 0). ``radius`` only
+    matters then.
+    """
+    pos = _positions(positions, allow_empty=False)
+    a = _positive(radius, "radius")
+    return float(_core.analysis_radius_of_gyration(pos, a, bool(include_sphere_inertia)))
+
+
+# ------------------------------------------------------------------------------ many clusters
+PARTICLE_COLUMNS = ("snapshot", "aggregate", "type", "x", "y", "z")
+
+_RESULT_SCHEMA = {
+    "snapshot": pl.Int64,
+    "aggregate": pl.Int64,
+    "P": pl.Int64,
+    "n_A": pl.Int64,
+    "n_B": pl.Int64,
+    "R_outer": pl.Float64,
+    "R_g": pl.Float64,
+    "n_c_minority_mean": pl.Float64,
+    "theta_mean": pl.Float64,
+    "theta_std": pl.Float64,
+    "n_theta": pl.Int64,
+    "phi_a": pl.Float64,
+    "phi_a_accessible": pl.Float64,
+}
+
+
+def analyse_clusters(
+    particles: pl.DataFrame,
+    radius,
+    *,
+    contact_gap: float = 0.0,
+    methods: Sequence[str] = ("paper",),
+    orientations: int = 100,
+    darts: int = 100_000,
+    seed: int = 0,
+    min_size: int = 2,
+    include_sphere_inertia: bool = False,
+) -> pl.DataFrame:
+    """Structure of every aggregate in a particles table (SPEC §7 "per aggregate").
+
+    ``particles`` has columns (snapshot, aggregate, type, x, y, z): one row per primary particle,
+    ``type`` 0/1 (or "A"/"B"), positions in the unit of ``radius``. Aggregates with fewer than
+    ``min_size`` particles are skipped (SPEC: P ≥ 2). Returns one row per (snapshot, aggregate),
+    sorted by them, with P, n_A, n_B, R_outer, R_g, n_c_minority_mean (mean contacts per B),
+    theta_mean / theta_std (θ_ABA in degrees, population std), n_theta (number of ABA triples),
+    phi_a (paper's dart method) and phi_a_accessible (probe method), each φ only if named in
+    ``methods``. Undefined values (no B, no ABA triple, φ not requested) are null.
+
+    Clusters run in parallel; the cluster of result row c uses the random streams (c << 32) | k
+    (k the view), so the table is reproducible and independent of the thread count, and row 0
+    matches :func:`surface_composition` with the same seed.
+    """
+    if not isinstance(particles, pl.DataFrame):
+        raise ValueError(f"particles: expected a polars DataFrame, got {type(particles).__name__}")
+    missing = [c for c in PARTICLE_COLUMNS if c not in particles.columns]
+    if missing:
+        raise ValueError(f"particles: missing columns {missing}")
+    a = _positive(radius, "radius")
+    g = _gap(contact_gap, a)
+    if isinstance(methods, str):
+        methods = (methods,)
+    for m in methods:
+        _method(m)
+    k = _count(orientations, "orientations", 2**32 - 1)
+    d = _count(darts, "darts")
+    s = _seed(seed)
+    mn = _count(min_size, "min_size")
+
+    df = particles.select(PARTICLE_COLUMNS)
+    if df.schema["type"] in (pl.String, pl.Categorical, pl.Enum):
+        codes = {"A": 0, "B": 1}
+        bad = df.filter(~pl.col("type").cast(pl.String).is_in(list(codes)))
+        if bad.height:
+            raise ValueError(f"particles: type {bad['type'][0]!r} is not 'A' or 'B'")
+        df = df.with_columns(
+            pl.col("type").cast(pl.String).replace_strict(codes, return_dtype=pl.Int64)
+        )
+    for c in ("snapshot", "aggregate"):
+        if df[c].null_count() or not df.schema[c].is_integer():
+            raise ValueError(f"particles: column {c!r} must be integers without nulls")
+    df = df.with_row_index("_row").sort(["snapshot", "aggregate", "_row"])
+    sizes = df.group_by(["snapshot", "aggregate"], maintain_order=True).len()
+    keep = sizes.filter(pl.col("len") >= mn)
+    df = df.join(keep.select("snapshot", "aggregate"), on=["snapshot", "aggregate"], how="semi")
+    df = df.sort(["snapshot", "aggregate", "_row"])
+    if keep.height == 0:
+        return pl.DataFrame(schema=_RESULT_SCHEMA)
+
+    pos = _positions(df.select("x", "y", "z").to_numpy(), name="particles (x, y, z)")
+    t = _types(df["type"].to_numpy(), pos.shape[0], name="particles (type)")
+    offsets = np.zeros(keep.height + 1, dtype=np.int64)
+    offsets[1:] = np.cumsum(keep["len"].to_numpy())
+    cols = _core.analysis_analyse_clusters(
+        pos,
+        t,
+        offsets,
+        a,
+        g,
+        "paper" in methods,
+        "accessible" in methods,
+        k,
+        d,
+        s,
+        bool(include_sphere_inertia),
+    )
+    out = {
+        "snapshot": keep["snapshot"].cast(pl.Int64),
+        "aggregate": keep["aggregate"].cast(pl.Int64),
+    }
+    for name, dtype in _RESULT_SCHEMA.items():
+        if name in out:
+            continue
+        series = pl.Series(name, np.asarray(cols[name]))
+        out[name] = (
+            series.cast(pl.Int64) if dtype == pl.Int64 else series.fill_nan(None).cast(dtype)
+        )
+    return pl.DataFrame(out)
+
+
+# ------------------------------------------------------------------------------ compute object
+@dataclass
+class ClusterStructure:
+    """Compute object for one cluster: ``ClusterStructure(radius).compute(positions, types)``.
+
+    After :meth:`compute`, the attributes hold the results (unit of the positions, degrees):
+    ``coordination``, ``minority_coordination``, ``angles`` (θ_ABA), ``phi_a``,
+    ``phi_a_accessible``, ``outer_radius``, ``radius_of_gyration``.
+    """
+
+    radius: float
+    contact_gap: float = 0.0
+    orientations: int = 100
+    darts: int = 100_000
+    seed: int = 0
+
+    def compute(self, positions, types) -> ClusterStructure:
+        pos, t, a = _cluster(positions, types, self.radius, allow_empty=False)
+        self.positions, self.types = pos, t
+        self.coordination = coordination_numbers(pos, t, a, self.contact_gap)
+        self.minority_coordination = (
+            float(self.coordination[t == 1].mean()) if np.any(t == 1) else float("nan")
+        )
+        self.angles = three_particle_angles(pos, t, a, 1, 0, self.contact_gap)
+        kw = dict(orientations=self.orientations, darts=self.darts, seed=self.seed)
+        self.phi_a = surface_composition(pos, t, a, "paper", **kw)
+        self.phi_a_accessible = surface_composition(pos, t, a, "accessible", **kw)
+        self.outer_radius = outer_radius(pos, a)
+        self.radius_of_gyration = radius_of_gyration(pos, a)
+        return self
+
+    def plot(self, kind: str = "3d", ax=None):
+        """Draw the computed cluster: ``kind="3d"`` spheres or ``"projection"`` (berry picture)."""
+        from heteroagg import plots_structure
+
+        if not hasattr(self, "positions"):
+            raise ValueError("kind: call compute() before plot()")
+        if kind == "3d":
+            return plots_structure.plot_cluster_3d(self.positions, self.types, self.radius, ax=ax)
+        if kind == "projection":
+            return plots_structure.plot_cluster_projection(
+                self.positions, self.types, self.radius, ax=ax, phi_a=self.phi_a
+            )
+        raise ValueError(f"kind: expected '3d' or 'projection', got {kind!r}")
