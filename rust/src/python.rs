@@ -37,7 +37,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
 
 /// Bindings of `crate::analysis` (SPEC §7). Lengths in the unit of the positions.
 mod analysis_py {
-    use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
+    use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
     use pyo3::exceptions::PyValueError;
     use pyo3::prelude::*;
     use pyo3::types::PyDict;
@@ -174,6 +174,20 @@ mod analysis_py {
         ))
     }
 
+    /// The random view matrices of `surface_counts` for this seed, shape (count, 3, 3).
+    #[pyfunction]
+    fn analysis_random_rotations<'py>(
+        py: Python<'py>,
+        count: usize,
+        seed: u64,
+    ) -> Bound<'py, numpy::PyArray3<f64>> {
+        let rots = analysis::random_rotations(count, seed);
+        let flat: Vec<f64> = rots.iter().flatten().flatten().copied().collect();
+        numpy::ndarray::Array3::from_shape_vec((count, 3, 3), flat)
+            .expect("count x 3 x 3 elements")
+            .into_pyarray(py)
+    }
+
     #[pyfunction]
     #[pyo3(signature = (positions, types, radius, method="paper", orientations=100,
                         darts=100_000, seed=0))]
@@ -303,6 +317,7 @@ mod analysis_py {
         m.add_function(wrap_pyfunction!(analysis_coordination_numbers, m)?)?;
         m.add_function(wrap_pyfunction!(analysis_three_particle_angles, m)?)?;
         m.add_function(wrap_pyfunction!(analysis_surface_counts, m)?)?;
+        m.add_function(wrap_pyfunction!(analysis_random_rotations, m)?)?;
         m.add_function(wrap_pyfunction!(analysis_surface_composition, m)?)?;
         m.add_function(wrap_pyfunction!(analysis_outer_radius, m)?)?;
         m.add_function(wrap_pyfunction!(analysis_radius_of_gyration, m)?)?;

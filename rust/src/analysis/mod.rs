@@ -24,8 +24,8 @@ pub use contacts::{
 };
 pub use shape::{centre_of_mass, outer_radius, radius_of_gyration};
 pub use surface::{
-    random_rotation, surface_composition, surface_counts, surface_counts_for_rotations,
-    SurfaceMethod, ViewCounts,
+    random_rotation, random_rotations, surface_composition, surface_counts,
+    surface_counts_for_rotations, SurfaceMethod, ViewCounts,
 };
 
 use crate::error::{HeteroaggError, Result};

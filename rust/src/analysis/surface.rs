@@ -277,15 +277,32 @@ fn validate_surface_cluster(positions: &[[f64; 3]], types: &[u8], radius: f64) -
     Ok(())
 }
 
-/// Random stream of view `k` of cluster `cluster` (cluster 0 for single-cluster calls).
+/// Dart stream of view `k` of cluster `cluster` (cluster 0 for single-cluster calls).
 fn view_rng(seed: u64, cluster: u64, k: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream((cluster << 32) | k);
     rng
 }
 
+/// Orientation of view `k` of cluster `cluster`: drawn from its own stream (top bit set), so the
+/// darts of a view are the same whether its rotation is drawn or given explicitly.
+fn view_rotation(seed: u64, cluster: u64, k: u64) -> [[f64; 3]; 3] {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream((1u64 << 63) | (cluster << 32) | k);
+    random_rotation(&mut rng)
+}
+
+/// The `count` random view matrices that [`surface_counts`] uses with this `seed` (view k is
+/// element k), e.g. to draw the projection of a given view.
+pub fn random_rotations(count: usize, seed: u64) -> Vec<[[f64; 3]; 3]> {
+    (0..count as u64)
+        .map(|k| view_rotation(seed, 0, k))
+        .collect()
+}
+
 /// Per-view dart counts for `orientations` random orientations (uniform on SO(3)).
-/// View k draws its orientation and then its darts from stream k of ChaCha8 seeded by `seed`.
+/// View k draws its orientation from [`random_rotations`]`(.., seed)[k]` and its darts from
+/// stream k of ChaCha8 seeded by `seed`.
 pub fn surface_counts(
     positions: &[[f64; 3]],
     types: &[u8],
@@ -324,8 +341,8 @@ pub(crate) fn counts_unchecked(
     (0..orientations)
         .into_par_iter()
         .map(|k| {
+            let q = view_rotation(seed, cluster, k as u64);
             let mut rng = view_rng(seed, cluster, k as u64);
-            let q = random_rotation(&mut rng);
             let proj = project(positions, types, &q);
             throw_darts(&proj, r_hit, darts, &mut rng)
         })
@@ -464,5 +481,18 @@ mod tests {
                 .unwrap()
         };
         assert_eq!(run(1).to_bits(), run(3).to_bits());
+        // Explicit rotations = the drawn ones give the same darts.
+        let drawn = surface_counts(&p, &t, 1.0, SurfaceMethod::Accessible, 5, 3000, 9).unwrap();
+        let given = surface_counts_for_rotations(
+            &p,
+            &t,
+            1.0,
+            SurfaceMethod::Accessible,
+            &random_rotations(5, 9),
+            3000,
+            9,
+        )
+        .unwrap();
+        assert_eq!(drawn, given);
     }
 }
