@@ -113,12 +113,28 @@ def _dimer_orientation_moments(darts):
     return v_or, v_bin
 
 
+def _dimer_accessible_orientation_variance():
+    """Orientation variance of the per-view φ_A of the AB dimer for the probe method, from
+    rasterised views (400² pixels) at 41 values of u = cos(axis, view), Simpson's rule."""
+    us = np.linspace(0.0, 1.0, 41)
+    dev2 = [
+        (raster_fraction(DIMER, DIMER_T, 1.0, rotation_about_y(np.arcsin(u)), 2.0, 400)[0] - 0.5)
+        ** 2
+        for u in us
+    ]
+    return integrate.simpson(dev2, x=us)
+
+
 @pytest.mark.parametrize("method", ["paper", "accessible"])
 def test_dimer_random_orientations_half(method):
     # By symmetry (A front as often as B) φ_A = 1/2. Error of the mean over M views: orientation
-    # variance + binomial variance (paper method: analytic; accessible: bounded by the same).
+    # variance (paper: analytic lens areas; accessible: rasterised views, ~3.5x larger since the
+    # front sphere takes up to 100% of the probe hits) + binomial variance (paper formula; it is
+    # < 1e-3 of the total for both methods at 10⁵ darts).
     m, darts = 100, 100_000
     v_or, v_bin = _dimer_orientation_moments(darts)
+    if method == "accessible":
+        v_or = _dimer_accessible_orientation_variance()
     sigma = np.sqrt((v_or + v_bin) / m)
     phi = an.surface_composition(DIMER, DIMER_T, 1.0, method, m, darts, seed=3)
     assert abs(phi - 0.5) < 4 * sigma, (phi, sigma)
@@ -153,7 +169,7 @@ def test_buried_b_is_inaccessible(shell):
     paper = an.surface_composition(pos, t, 1.0, "paper", 100, 20_000)
     assert acc == 1.0
     assert paper < 0.995
-    assert paper > 0.9
+    assert paper > 0.8  # sanity: B shows only through the central gaps (≈ 0.9 here)
     # The view along a body diagonal / face normal shows B in the central gap.
     n = np.array([1.0, 1.0, 1.0]) if shell is octahedron else pos[1] + pos[2] + pos[3]
     n = n / np.linalg.norm(n)
@@ -179,6 +195,31 @@ def test_reproducible_and_seed_dependent():
     assert a1 == pytest.approx(np.mean(c.phi_a), rel=1e-14)
     c5 = an.surface_counts(pos, t, 1.0, orientations=5, darts=5000, seed=4)
     np.testing.assert_array_equal(c5.hits_a, c.hits_a[:5])
+
+
+def test_random_rotations_uniform_on_so3():
+    # Haar measure: for any fixed unit vector e, (Q e)_i is uniform on [−1, 1] for each row i
+    # (Archimedes), and rows are orthonormal. Kolmogorov–Smirnov at p = 1e-4.
+    q = an.random_rotations(4000, seed=21)
+    assert q.shape == (4000, 3, 3)
+    np.testing.assert_allclose(
+        q @ q.transpose(0, 2, 1), np.broadcast_to(np.eye(3), q.shape), atol=1e-12
+    )
+    np.testing.assert_allclose(np.linalg.det(q), 1.0, atol=1e-12)
+    for e in (np.array([1.0, 0, 0]), np.array([0, 0, 1.0]), np.array([1.0, 2, -2]) / 3):
+        for row in range(3):
+            x = q[:, row, :] @ e
+            assert stats.kstest(x, stats.uniform(-1, 2).cdf).pvalue > 1e-4
+
+
+def test_explicit_rotations_reproduce_random_views():
+    pos, t = random_cluster(20, 8)
+    drawn = an.surface_counts(pos, t, 1.0, "accessible", orientations=6, darts=4000, seed=2)
+    given = an.surface_counts(
+        pos, t, 1.0, "accessible", rotations=an.random_rotations(6, 2), darts=4000, seed=2
+    )
+    for x, y in zip(drawn, given, strict=True):
+        np.testing.assert_array_equal(x, y)
 
 
 SCRIPT = """

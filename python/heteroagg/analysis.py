@@ -32,6 +32,7 @@ __all__ = [
     "minority_coordination",
     "outer_radius",
     "radius_of_gyration",
+    "random_rotations",
     "surface_composition",
     "surface_counts",
     "three_particle_angles",
@@ -179,6 +180,15 @@ class SurfaceCounts(NamedTuple):
             return np.where(hits > 0, self.hits_a / np.maximum(hits, 1), np.nan)
 
 
+def random_rotations(count: int, seed: int = 0) -> np.ndarray:
+    """The ``count`` random view matrices (uniform on SO(3)) that :func:`surface_counts` and
+    :func:`surface_composition` use with this ``seed``, shape (count, 3, 3); rows x', y', view
+    axis z'. Passing them as ``rotations=`` reproduces the same per-view counts."""
+    return np.asarray(
+        _core.analysis_random_rotations(_count(count, "count", 2**32 - 1), _seed(seed))
+    )
+
+
 def surface_counts(
     positions,
     types,
@@ -192,8 +202,8 @@ def surface_counts(
     """Dart counts per view (see :func:`surface_composition`).
 
     ``rotations`` (K, 3, 3), optional: explicit orthonormal view matrices (rows x', y', view axis
-    z'; the viewer sits at +z') instead of ``orientations`` random ones. View k draws its darts
-    from random stream k.
+    z'; the viewer sits at +z') instead of ``orientations`` random ones (by default view k uses
+    ``random_rotations(orientations, seed)[k]``). View k draws its darts from random stream k.
     """
     pos, t, a = _cluster(positions, types, radius, allow_empty=False)
     m = _method(method)
