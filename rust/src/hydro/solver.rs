@@ -71,10 +71,13 @@ pub struct Velocities {
 /// Pairs with s < NEAR_SEPARATION enter the factorised operator directly; the smaller
 /// corrections of pairs NEAR_SEPARATION ≤ s < TAPER_END are applied by fixed-point
 /// (Richardson) iteration on the same factorisation, converged to `REFINE_TOL`.
-pub const NEAR_SEPARATION: f64 = 3.0;
-/// Relative convergence tolerance of the far-pair iteration (max-norm of the update / of V).
-pub const REFINE_TOL: f64 = 1e-13;
+pub const NEAR_SEPARATION: f64 = 2.5;
+/// Relative convergence tolerance of the far-pair iteration (max-norm of the update / of V);
+/// far below the 1e-4 accuracy of the method, and checked against the direct solve in tests.
+pub const REFINE_TOL: f64 = 1e-11;
 const REFINE_MAX_ITER: usize = 60;
+/// Iterations used by the last far-pair refinement (diagnostics).
+static LAST_REFINE_ITERS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 /// A pair that carries a lubrication correction: spheres p < q, unit vector d from p to q, the
 /// tapered difference scalars and their 12×12 (F,T) ← (U,Ω) block.
@@ -223,10 +226,6 @@ fn mirror_lower(mut a: MatMut<'_, f64>) {
 
 /// 6×6 blocks (row sphere, block) of L_near + K, grouped by column sphere.
 type ColumnBlocks = Vec<Vec<(usize, [[f64; 6]; 6])>>;
-
-fn mat_col(m: &Mat<f64>, j: usize) -> &[f64] {
-    m.col(j).try_as_col_major().expect("contiguous").as_slice()
-}
 
 impl Resistance {
     /// Assemble R at `positions` (radii). Errors on NaN/inf or grossly overlapping spheres
@@ -452,24 +451,18 @@ impl Resistance {
         let mut g = Mat::<f64>::zeros(n6, n6);
         let fill = |q: usize, mut gq: MatMut<'_, f64>| {
             for c in 0..6 {
-                let gc = gq
-                    .rb_mut()
-                    .col_mut(c)
-                    .try_as_col_major_mut()
-                    .expect("contiguous")
-                    .as_slice_mut();
-                gc[6 * q + c] += 1.0;
-                for (p, blk) in &cols[q] {
-                    for k in 0..6 {
-                        let b = blk[k][c];
-                        if b != 0.0 {
-                            let sk = mat_col(&self.sc, 6 * p + k);
-                            for (gi, si) in gc.iter_mut().zip(sk) {
-                                *gi += si * b;
-                            }
-                        }
-                    }
-                }
+                gq[(6 * q + c, c)] += 1.0;
+            }
+            for (p, blk) in &cols[q] {
+                let b = faer::MatRef::from_row_major_array(blk);
+                faer::linalg::matmul::matmul(
+                    gq.rb_mut(),
+                    Accum::Add,
+                    self.sc.as_ref().submatrix(0, 6 * p, n6, 6),
+                    b,
+                    1.0,
+                    Par::Seq,
+                );
             }
         };
         if matches!(self.par, Par::Seq) {
@@ -574,7 +567,8 @@ impl Resistance {
             if !converged {
                 let mut y = vec![0.0; n6];
                 let mut rhs = Mat::<f64>::zeros(n6, 1);
-                for _ in 0..REFINE_MAX_ITER {
+                for it in 0..REFINE_MAX_ITER {
+                    LAST_REFINE_ITERS.store(it + 1, std::sync::atomic::Ordering::Relaxed);
                     y.iter_mut().for_each(|e| *e = 0.0);
                     let vv: Vec<f64> = (0..n6).map(|i| v[(i, 0)]).collect();
                     self.lub_apply(&vv, &mut y, Some(false));
@@ -1614,6 +1608,60 @@ mod tests {
                     "discontinuity at s={s0}: {d1} vs {d2}"
                 );
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod profile {
+    use super::*;
+    #[test]
+    #[ignore]
+    fn profile_parts() {
+        let n = 200;
+        let m = 6usize;
+        let mut pos = Vec::new();
+        'o: for i in 0..m {
+            for j in 0..m {
+                for k in 0..m {
+                    if pos.len() == n {
+                        break 'o;
+                    }
+                    pos.push([
+                        2.05 * i as f64 + 0.01 * (j % 3) as f64,
+                        2.05 * j as f64,
+                        2.05 * k as f64 + 0.02 * (i % 2) as f64,
+                    ]);
+                }
+            }
+        }
+        let opts = HydroOptions::default();
+        let f = vec![[0.1, 0.2, 0.3]; n];
+        let t = vec![[0.0; 3]; n];
+        let _ = velocities(&pos, &f, &t, 1.0, &opts).unwrap();
+        for _ in 0..3 {
+            let t0 = std::time::Instant::now();
+            let res = Resistance::assemble(&pos, &opts).unwrap();
+            let t1 = t0.elapsed().as_secs_f64();
+            let flow = LinearFlow::simple_shear(1.0).unwrap();
+            let t2 = std::time::Instant::now();
+            let g = res.build_g(&[], false);
+            let tg = t2.elapsed().as_secs_f64();
+            std::hint::black_box(&g);
+            let t3 = std::time::Instant::now();
+            let _ = res.solve_linear_flow(&f, &t, &flow, &[]).unwrap();
+            let ts = t3.elapsed().as_secs_f64();
+            eprintln!(
+                "iters {}",
+                LAST_REFINE_ITERS.load(std::sync::atomic::Ordering::Relaxed)
+            );
+            let mut y = vec![0.0; 6 * n];
+            let v = vec![1.0; 6 * n];
+            let t4 = std::time::Instant::now();
+            res.lub_apply(&v, &mut y, Some(false));
+            let tl = t4.elapsed().as_secs_f64();
+            let near = res.lub.iter().filter(|l| l.near).count();
+            eprintln!("assemble {t1:.4} build_g {tg:.4} solve {ts:.4} far-apply {tl:.5} pairs {} near {near} bare {:.4}", res.lub.len(), time_dense_algebra(n, true));
         }
     }
 }
