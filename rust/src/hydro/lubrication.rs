@@ -11,13 +11,14 @@
 //! the reference exact values: max |Δ| = 2.3e-3 at s = 4, 1.8e-4 at s = 6, 6.8e-6 at s = 10; the
 //! largest are X11A, X11G, X12A). The taper w(s) is 1 for s ≤ `TAPER_START` = 7, 0 for
 //! s ≥ `TAPER_END` = 8, and the C² quintic smoothstep in between, so velocities stay continuous
-//! (with continuous first and second derivatives) in r. Dropping the correction from s = 7
-//! changes the two-sphere mobilities by ≤ 1e-4 (test `taper_error_below_1e4`).
+//! (with continuous first and second derivatives) in r. The cut changes two-sphere velocities
+//! (forces, torques, shear; s ≥ 7, relative to the isolated-sphere response) by at most
+//! 1.8e-5 (test `solver::tests::taper_error_below_1e4_and_continuous`).
 //!
 //! **Speed.** Δ(s) is smooth for s ≥ `TABLE_START`; there it is read from a table (uniform
 //! spacing `TABLE_STEP`, 4-point Lagrange interpolation, error < 1e-8, test
-//! `table_matches_direct`), built once per process. Below `TABLE_START` the exact scalars are
-//! evaluated directly at s_eff.
+//! `table_matches_direct`), built once per process (about 1100 nodes). Below `TABLE_START` the
+//! exact scalars are evaluated directly at s_eff.
 
 #![allow(clippy::needless_range_loop)] // index-heavy small dense kernels
 

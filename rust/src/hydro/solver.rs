@@ -1588,6 +1588,7 @@ mod tests {
             }
             s += 0.25;
         }
+        eprintln!("largest error caused by the lubrication cut: {worst:.3e}");
         assert!(worst <= 1e-4, "error of the lubrication cut {worst}");
         // Continuity: U(s) sampled with step 1e-4 across the taper; the largest step must be of
         // the size of the smooth slope × step (no jumps at TAPER_START or TAPER_END).
