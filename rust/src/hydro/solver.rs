@@ -9,8 +9,8 @@
 //! * (Sc⁻¹ + L + K) V = (F,T) + R_FE ε is multiplied by Sc:
 //!   (I + Sc (L + K)) V = Sc [(F,T) + L_FE ε] − Xᵀ L₁₁⁻¹ ε, one 6N LU. Sc·(sparse) is cheap for
 //!   the pairs with s < `NEAR_SEPARATION`, which enter the LU; the small corrections of the
-//!   pairs up to the taper end are added by fixed-point iteration on that LU (contraction
-//!   ≪ 1), converged to `REFINE_TOL`; if it does not converge, all pairs enter the LU.
+//!   pairs up to the taper end are added by GMRES preconditioned with that LU (spectrum near
+//!   1), converged to `REFINE_TOL`; if it does not converge, all pairs enter the LU.
 //! * Stresslets (§4.3): with w = Sc⁻¹(V + M_us M_ss⁻¹ ε) = (F,T) + L_FE ε − (L_FU + K) V,
 //!   S^H = R_SE ε − R_SU V = L₁₁⁻ᵀ(L₁₁⁻¹ ε + X w) + L_SE ε − L_SU V.
 //!
@@ -69,10 +69,10 @@ pub struct Velocities {
 }
 
 /// Pairs with s < NEAR_SEPARATION enter the factorised operator directly; the smaller
-/// corrections of pairs NEAR_SEPARATION ≤ s < TAPER_END are applied by fixed-point
-/// (Richardson) iteration on the same factorisation, converged to `REFINE_TOL`.
+/// corrections of pairs NEAR_SEPARATION ≤ s < TAPER_END are added by GMRES preconditioned
+/// with that factorisation, converged to `REFINE_TOL` (relative residual).
 pub const NEAR_SEPARATION: f64 = 2.5;
-/// Relative convergence tolerance of the far-pair iteration (max-norm of the update / of V);
+/// Relative residual tolerance of the far-pair iteration;
 /// far below the 1e-4 accuracy of the method, and checked against the direct solve in tests.
 pub const REFINE_TOL: f64 = 1e-11;
 const REFINE_MAX_ITER: usize = 60;
@@ -565,36 +565,96 @@ impl Resistance {
             lu_solve(&mut v, stack);
             let mut converged = all_pairs || !has_far;
             if !converged {
-                let mut y = vec![0.0; n6];
-                let mut rhs = Mat::<f64>::zeros(n6, 1);
-                for it in 0..REFINE_MAX_ITER {
-                    LAST_REFINE_ITERS.store(it + 1, std::sync::atomic::Ordering::Relaxed);
-                    y.iter_mut().for_each(|e| *e = 0.0);
-                    let vv: Vec<f64> = (0..n6).map(|i| v[(i, 0)]).collect();
-                    self.lub_apply(&vv, &mut y, Some(false));
+                // GMRES on T V = V + G⁻¹ Sc L_far V = G⁻¹ c0 (real spectrum near 1), started
+                // from V₀ = G⁻¹ c0.
+                let apply_t = |x: &[f64], stack: &mut MemStack| -> Vec<f64> {
+                    let mut y = vec![0.0; n6];
+                    self.lub_apply(x, &mut y, Some(false));
                     let ym = Mat::<f64>::from_fn(n6, 1, |i, _| y[i]);
-                    rhs.copy_from(&c0);
+                    let mut z = Mat::<f64>::zeros(n6, 1);
                     faer::linalg::matmul::matmul(
-                        rhs.as_mut(),
-                        Accum::Add,
+                        z.as_mut(),
+                        Accum::Replace,
                         self.sc.as_ref(),
                         ym.as_ref(),
-                        -1.0,
+                        1.0,
                         par,
                     );
-                    lu_solve(&mut rhs, stack);
-                    let (mut dmax, mut vmax) = (0.0f64, 0.0f64);
-                    for i in 0..n6 {
-                        dmax = dmax.max((rhs[(i, 0)] - v[(i, 0)]).abs());
-                        vmax = vmax.max(rhs[(i, 0)].abs());
-                    }
-                    v.copy_from(&rhs);
-                    if !(dmax.is_finite()) {
-                        break;
-                    }
-                    if dmax <= REFINE_TOL * vmax {
+                    lu_solve(&mut z, stack);
+                    (0..n6).map(|i| x[i] + z[(i, 0)]).collect()
+                };
+                let b: Vec<f64> = (0..n6).map(|i| v[(i, 0)]).collect();
+                let bnorm = b.iter().map(|e| e * e).sum::<f64>().sqrt();
+                let mut xk = b.clone();
+                let dot = |a: &[f64], c: &[f64]| a.iter().zip(c).map(|(p, q)| p * q).sum::<f64>();
+                let mut iters = 0;
+                'restart: for _ in 0..3 {
+                    let tx = apply_t(&xk, stack);
+                    let r: Vec<f64> = (0..n6).map(|i| b[i] - tx[i]).collect();
+                    let beta = dot(&r, &r).sqrt();
+                    if beta <= REFINE_TOL * bnorm {
                         converged = true;
                         break;
+                    }
+                    let m = REFINE_MAX_ITER;
+                    let mut basis: Vec<Vec<f64>> = vec![r.iter().map(|e| e / beta).collect()];
+                    let mut h = vec![vec![0.0; m]; m + 1];
+                    let (mut cs, mut sn) = (vec![0.0; m], vec![0.0; m]);
+                    let mut gvec = vec![0.0; m + 1];
+                    gvec[0] = beta;
+                    for j in 0..m {
+                        iters += 1;
+                        let mut w = apply_t(&basis[j], stack);
+                        for (i, vi) in basis.iter().enumerate() {
+                            h[i][j] = dot(&w, vi);
+                            for (wk, vk) in w.iter_mut().zip(vi) {
+                                *wk -= h[i][j] * vk;
+                            }
+                        }
+                        h[j + 1][j] = dot(&w, &w).sqrt();
+                        for i in 0..j {
+                            let tmp = cs[i] * h[i][j] + sn[i] * h[i + 1][j];
+                            h[i + 1][j] = -sn[i] * h[i][j] + cs[i] * h[i + 1][j];
+                            h[i][j] = tmp;
+                        }
+                        let den = (h[j][j] * h[j][j] + h[j + 1][j] * h[j + 1][j]).sqrt();
+                        if !(den.is_finite() && den > 0.0) {
+                            break 'restart;
+                        }
+                        cs[j] = h[j][j] / den;
+                        sn[j] = h[j + 1][j] / den;
+                        let hj1 = h[j + 1][j];
+                        h[j][j] = den;
+                        h[j + 1][j] = 0.0;
+                        gvec[j + 1] = -sn[j] * gvec[j];
+                        gvec[j] *= cs[j];
+                        let done = gvec[j + 1].abs() <= REFINE_TOL * bnorm;
+                        if done || j + 1 == m || hj1 == 0.0 {
+                            // back substitution and update
+                            let k = j + 1;
+                            let mut yv = vec![0.0; k];
+                            for i in (0..k).rev() {
+                                let s: f64 = (i + 1..k).map(|l| h[i][l] * yv[l]).sum();
+                                yv[i] = (gvec[i] - s) / h[i][i];
+                            }
+                            for (i, vi) in basis.iter().take(k).enumerate() {
+                                for (xe, ve) in xk.iter_mut().zip(vi) {
+                                    *xe += yv[i] * ve;
+                                }
+                            }
+                            if done || hj1 == 0.0 {
+                                converged = true;
+                                break 'restart;
+                            }
+                            continue 'restart;
+                        }
+                        basis.push(w.iter().map(|e| e / hj1).collect());
+                    }
+                }
+                LAST_REFINE_ITERS.store(iters, std::sync::atomic::Ordering::Relaxed);
+                if converged {
+                    for i in 0..n6 {
+                        v[(i, 0)] = xk[i];
                     }
                 }
             }
