@@ -1,6 +1,9 @@
 """Benchmarks: ``python -m heteroagg.bench <subcommand>``.
 
-Subcommands register through ``add_<name>_parser(subparsers)`` functions (see ``SUBCOMMANDS``).
+Subcommands: ``hydro`` (SD velocities vs the bare dense algebra), ``mc`` (ballistic MC
+events per second), ``sweep`` (local pool vs serial, Dask overhead), ``analysis`` (structure
+analysis). Subcommands register through ``add_<name>_parser(subparsers)`` functions
+(see ``SUBCOMMANDS``).
 Timings on a shared machine are noisy: medians of repeats are reported.
 """
 
@@ -9,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import shutil
 import statistics
 import sys
@@ -18,6 +22,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+
+from heteroagg import _core, hydro
 
 
 def bench_mc(n_particles: int = 1000, strain_end: float = 1e4, repeats: int = 5,
@@ -335,8 +341,89 @@ def _run_analysis(args) -> None:
         print(f"{name:<52} {wall:>10.4g} {cpu:>10.4g}  {note}")
 
 
+def compact_cluster(n, seed=0, min_gap=1e-3, max_gap=0.3):
+    """Seeded compact random cluster of ``n`` unit spheres (positions in radii).
+
+    Spheres are added one at a time next to a random existing sphere at a gap drawn
+    log-uniformly in [min_gap, max_gap]; of 8 trial positions the one closest to the centroid
+    that overlaps nothing (centre distance >= 2 + min_gap) is kept, so the cluster is compact
+    with many near-contact pairs.
+    """
+    rng = np.random.default_rng(seed)
+    pos = np.zeros((1, 3))
+    while len(pos) < n:
+        centroid = pos.mean(axis=0)
+        best, best_d = None, np.inf
+        for _ in range(8):
+            base = pos[rng.integers(len(pos))]
+            v = rng.normal(size=3)
+            v /= np.linalg.norm(v)
+            gap = np.exp(rng.uniform(np.log(min_gap), np.log(max_gap)))
+            c = base + (2.0 + gap) * v
+            if np.min(np.linalg.norm(pos - c, axis=1)) < 2.0 + min_gap * 0.999:
+                continue
+            d = np.linalg.norm(c - centroid)
+            if d < best_d:
+                best, best_d = c, d
+        if best is not None:
+            pos = np.vstack([pos, best])
+    return pos
+
+
+def _median_call(fn, repeats):
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def bench_hydro(sizes, repeats, parallel=True, seed=1):
+    """Rows (N, lubricated pairs, t_call, t_dense, ratio) and peak RSS (MiB) after the run."""
+    rows = []
+    for n in sizes:
+        x = compact_cluster(n, seed=seed)
+        rng = np.random.default_rng(seed + n)
+        f = rng.normal(size=(n, 3))
+        hydro.velocities(x, forces=f, shear_rate=1.0, parallel=parallel)  # warm-up (tables)
+        t_call = _median_call(
+            lambda x=x, f=f: hydro.velocities(x, forces=f, shear_rate=1.0, parallel=parallel),
+            repeats,
+        )
+        t_dense = statistics.median(
+            _core.hydro_time_dense_algebra(n, parallel) for _ in range(repeats)
+        )
+        d = np.linalg.norm(x[:, None] - x[None], axis=-1)[np.triu_indices(n, 1)]
+        rows.append((n, float(d.min()) - 2.0 if n > 1 else float("nan"), t_call, t_dense))
+    peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return rows, peak_mib
+
+
+def _cmd_hydro(args):
+    sizes = [int(s) for s in args.sizes.split(",")]
+    rows, peak = bench_hydro(sizes, args.repeats, parallel=not args.sequential, seed=args.seed)
+    mode = "sequential" if args.sequential else "parallel"
+    print(f"### heteroagg.hydro.velocities ({mode}, median of {args.repeats} calls)\n")
+    print("| N | min gap (a) | full call (ms) | bare dense algebra (ms) | ratio |")
+    print("|---:|---:|---:|---:|---:|")
+    for n, gap, tc, td in rows:
+        print(f"| {n} | {gap:.1e} | {1e3 * tc:.2f} | {1e3 * td:.2f} | {tc / td:.2f} |")
+    print(f"\nPeak RSS after the run (N up to {max(sizes)}): {peak:.0f} MiB")
+    return None
+
+
+def add_hydro_parser(sub) -> None:
+    p = sub.add_parser("hydro", help="Stokesian-dynamics velocities vs bare dense algebra")
+    p.add_argument("--sizes", default="2,10,50,100,200", help="comma-separated N values")
+    p.add_argument("--repeats", type=int, default=5, help="calls per size (median reported)")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--sequential", action="store_true", help="parallel = False")
+    p.set_defaults(func=_cmd_hydro)
+
+
 #: Subcommand registrars; other benchmarks add theirs here.
-SUBCOMMANDS = [add_mc_parser, add_sweep_parser, add_analysis_parser]
+SUBCOMMANDS = [add_hydro_parser, add_mc_parser, add_sweep_parser, add_analysis_parser]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
