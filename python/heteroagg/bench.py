@@ -1,8 +1,10 @@
 """Benchmarks: ``python -m heteroagg.bench <subcommand>``.
 
-Subcommands register through ``add_<name>_parser(subparsers)`` functions (see ``SUBCOMMANDS``):
-``mc`` (ballistic Monte Carlo throughput), ``hydro`` (one SD velocities call against the bare
-dense algebra), ``efficiency`` (one efficiency map on 1 and 2 threads, implicit vs explicit DEM).
+Subcommands: ``hydro`` (SD velocities vs the bare dense algebra), ``mc`` (ballistic MC
+events per second), ``sweep`` (local pool vs serial, Dask overhead), ``analysis`` (structure
+analysis), ``efficiency`` (one efficiency map on 1 and 2 threads, implicit vs explicit
+DEM). Subcommands register through ``add_<name>_parser(subparsers)`` functions
+(see ``SUBCOMMANDS``).
 Timings on a shared machine are noisy: medians of repeats are reported.
 """
 
@@ -10,12 +12,16 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
+import shutil
 import statistics
 import sys
+import tempfile
 import time
 from collections.abc import Sequence
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
@@ -80,6 +86,263 @@ def add_mc_parser(sub) -> None:
     p.set_defaults(func=lambda a: bench_mc(a.n_particles, a.strain_end, a.repeats, a.x_a))
 
 
+# ---- sweep ------------------------------------------------------------------------------------
+def _sweep_configs(n_runs: int, n_particles: int, strain_end: float, snapshot_every: int):
+    from heteroagg.simulation import SimulationConfig
+
+    return [
+        SimulationConfig(
+            x_a=0.5,
+            n_particles=n_particles,
+            seed=seed,
+            strain_end=strain_end,
+            snapshot_every=snapshot_every,
+            encounter_model="ballistic",
+        )
+        for seed in range(1, n_runs + 1)
+    ]
+
+
+def _serial(configs, out: Path) -> float:
+    """Run the configs one after another in this process (same work as a sweep worker)."""
+    from heteroagg.config import PhysicalParams
+    from heteroagg.sweep import run_one
+
+    params = PhysicalParams().to_dict()
+    t0 = time.perf_counter()
+    for cfg in configs:
+        run_one(cfg.to_dict(), params, str(out))
+    return time.perf_counter() - t0
+
+
+def _timed_sweep(configs, out: Path, **kw) -> float:
+    from heteroagg.sweep import run_sweep
+
+    t0 = time.perf_counter()
+    run_sweep(configs, out, **kw)
+    return time.perf_counter() - t0
+
+
+def bench_sweep(
+    n_runs: int = 8,
+    workers: int = 2,
+    n_particles: int = 4000,
+    strain_end: float = 2e4,
+    snapshot_every: int = 2000,
+    repeats: int = 3,
+    dask: bool = True,
+) -> list[dict]:
+    """Sweep throughput: `n_runs` short ballistic runs serially, on the local process pool
+    (`workers` processes; cold = including pool start-up, warm = pool already running) and the
+    per-run scheduling overhead of the warm pool and of a Dask LocalCluster (`workers` worker
+    processes, one thread each) on trivial runs.
+
+    Parallel efficiency = T_serial / (workers · T_pool). Overhead per run =
+    (workers · T_executor − T_serial) / n_runs for runs of negligible cost, i.e. the worker time
+    an executor spends beyond doing the same work in-process. Returns one dict per row (times
+    in seconds, medians over `repeats`).
+    """
+    from heteroagg.sweep import default_executor
+
+    configs = _sweep_configs(n_runs, n_particles, strain_end, snapshot_every)
+    trivial = _sweep_configs(n_runs, 20, 1.0, 100)  # no encounters: cost is all overhead
+    tmp = Path(tempfile.mkdtemp(prefix="heteroagg-bench-"))
+
+    def fresh(name: str) -> Path:
+        d = tmp / name
+        shutil.rmtree(d, ignore_errors=True)
+        return d
+
+    times: dict[str, list[float]] = {
+        k: []
+        for k in ("serial", "cold", "warm", "t_serial", "t_pool", "t_dask")
+        + ("cpu_serial", "cpu_cold", "cpu_warm")
+    }
+    try:
+        _serial(configs[:1], fresh("warmup"))  # imports, page cache
+        with default_executor(workers) as pool:
+            _timed_sweep(trivial, fresh("warmup"), executor=pool)  # start the workers
+            for _ in range(repeats):
+                times["serial"].append(_serial(configs, fresh("serial")))
+                times["cold"].append(
+                    _timed_sweep(configs, fresh("cold"), max_workers=workers)
+                )
+                times["warm"].append(_timed_sweep(configs, fresh("warm"), executor=pool))
+                for name in ("serial", "cold", "warm"):
+                    times[f"cpu_{name}"].append(_engine_cpu(tmp / name))
+                times["t_serial"].append(_serial(trivial, fresh("t_serial")))
+                times["t_pool"].append(_timed_sweep(trivial, fresh("t_pool"), executor=pool))
+        if dask:
+            from dask.distributed import Client, LocalCluster
+
+            with (
+                LocalCluster(
+                    n_workers=workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                ) as cluster,
+                Client(cluster) as client,
+            ):
+                ex = client.get_executor()
+                _timed_sweep(trivial, fresh("warmup"), executor=ex)
+                for _ in range(repeats):
+                    times["t_dask"].append(_timed_sweep(trivial, fresh("t_dask"), executor=ex))
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+    med = {k: statistics.median(v) for k, v in times.items() if v}
+    rows = [
+        {"case": f"{n_runs} ballistic runs (N0={n_particles}), serial", "seconds": med["serial"],
+         "engine_cpu": med["cpu_serial"], "efficiency": None},
+        {"case": f"same, pool of {workers} (cold: incl. start-up)", "seconds": med["cold"],
+         "engine_cpu": med["cpu_cold"], "efficiency": med["serial"] / (workers * med["cold"])},
+        {"case": f"same, pool of {workers} (warm)", "seconds": med["warm"],
+         "engine_cpu": med["cpu_warm"], "efficiency": med["serial"] / (workers * med["warm"])},
+        {"case": f"overhead per run, local pool ({n_runs} trivial runs)",
+         "seconds": (workers * med["t_pool"] - med["t_serial"]) / n_runs, "engine_cpu": None,
+         "efficiency": None},
+    ]
+    if "t_dask" in med:
+        rows.append(
+            {"case": f"overhead per run, Dask LocalCluster ({workers} procs)",
+             "seconds": (workers * med["t_dask"] - med["t_serial"]) / n_runs,
+             "engine_cpu": None, "efficiency": None}
+        )
+    return rows
+
+
+def _engine_cpu(out: Path) -> float:
+    """Σ engine CPU seconds of the runs of a sweep directory (from the manifests)."""
+    return sum(
+        json.loads(p.read_text())["cpu_seconds"] for p in (out / "_runs").glob("*.json")
+    )
+
+
+def _format_rows(rows: list[dict]) -> str:
+    lines = [
+        "| case | median wall (s) | engine CPU (s) | parallel efficiency |",
+        "|---|---:|---:|---:|",
+    ]
+    for r in rows:
+        eff = "" if r["efficiency"] is None else f"{r['efficiency']:.2f}"
+        cpu = "" if r["engine_cpu"] is None else f"{r['engine_cpu']:.2f}"
+        lines.append(f"| {r['case']} | {r['seconds']:.3f} | {cpu} | {eff} |")
+    return "\n".join(lines)
+
+
+def add_sweep_parser(sub) -> None:
+    p = sub.add_parser("sweep", help="sweep throughput: local pool vs serial, Dask overhead")
+    p.add_argument("--runs", type=int, default=8)
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--n-particles", type=int, default=4000)
+    p.add_argument("--strain-end", type=float, default=2e4)
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster rows")
+    p.set_defaults(func=_run_sweep)
+
+
+def _run_sweep(args) -> dict:
+    for name in ("runs", "workers", "n_particles", "repeats"):
+        if getattr(args, name) < 1:
+            raise ValueError(f"--{name.replace('_', '-')}: must be ≥ 1")
+    rows = bench_sweep(
+        n_runs=args.runs,
+        workers=args.workers,
+        n_particles=args.n_particles,
+        strain_end=args.strain_end,
+        repeats=args.repeats,
+        dask=not args.no_dask,
+    )
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    print(_format_rows(rows), file=sys.stderr)
+    return {"benchmark": "sweep", "cores": os.cpu_count(), "load_average_1min": load,
+            "rows": rows}
+
+
+def random_aggregate(n: int, seed: int, x_b: float = 0.3, bond: float = 0.9999):
+    """Random aggregate of ``n`` unit spheres (radius 1) grown by attaching each new sphere to a
+    random member at centre distance 2·bond without overlapping the others; B fraction ``x_b``."""
+    rng = np.random.default_rng(seed)
+    pos = np.zeros((n, 3))
+    k = 1
+    while k < n:
+        d = rng.normal(size=3)
+        c = pos[rng.integers(k)] + 2.0 * bond * d / np.linalg.norm(d)
+        if np.all(np.linalg.norm(pos[:k] - c, axis=1) >= 2.0 * bond * 0.9999):
+            pos[k] = c
+            k += 1
+    return pos, (rng.random(n) < x_b).astype(np.int64)
+
+
+def _median_time(fn, repeats: int) -> tuple[float, float]:
+    """Median wall time and median process CPU time (all threads) of ``fn`` in seconds; on a
+    loaded machine CPU time / threads is the better estimate of the idle-machine wall time."""
+    wall, cpu = [], []
+    for _ in range(repeats):
+        c0, t0 = time.process_time(), time.perf_counter()
+        fn()
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    return float(np.median(wall)), float(np.median(cpu))
+
+
+def bench_analysis(args) -> list[tuple[str, tuple[float, float], str]]:
+    import polars as pl
+
+    from heteroagg import analysis as an
+
+    rows = []
+    pos, t = random_aggregate(100, 1)
+    o, d = args.orientations, args.darts
+    for method in ("paper", "accessible"):
+        phi = an.surface_composition(pos, t, 1.0, method, o, d, 0)  # warm-up
+        s = _median_time(lambda m=method: an.surface_composition(pos, t, 1.0, m, o, d, 0), 5)
+        rows.append((f"surface_composition {method}, P=100, {o}x{d:g}", s, f"phi_A={phi:.3f}"))
+    pos2, t2 = random_aggregate(200, 2)
+    reps = 50
+    s = _median_time(lambda: an.coordination_numbers(pos2, t2, 1.0), reps)
+    rows.append(("coordination_numbers, P=200", s, ""))
+    s = _median_time(lambda: an.three_particle_angles(pos2, t2, 1.0), reps)
+    rows.append(("three_particle_angles, P=200", s, ""))
+    big, tb = random_aggregate(20_000, 3)
+    s = _median_time(lambda: an.coordination_numbers(big, tb, 1.0), 3)
+    rows.append(("coordination_numbers, P=20000", s, "O(N) cell list"))
+    n_cl = args.clusters
+    frames = []
+    for c in range(n_cl):
+        p, ty = random_aggregate(100, 10 + c)
+        cols = {"snapshot": 0, "aggregate": c, "type": ty}
+        frames.append(pl.DataFrame(cols | {"x": p[:, 0], "y": p[:, 1], "z": p[:, 2]}))
+    df = pl.concat(frames)
+    s = _median_time(lambda: an.analyse_clusters(df, 1.0, orientations=o, darts=d), 1)
+    note = f"{s[0] / n_cl:.3f} s/cluster wall"
+    rows.append((f"analyse_clusters {n_cl} x P=100 (paper phi)", s, note))
+    return rows
+
+
+def add_analysis_parser(sub) -> None:
+    p = sub.add_parser("analysis", help="cluster structure analysis (SPEC §7)")
+    p.add_argument("--orientations", type=int, default=100)
+    p.add_argument("--darts", type=int, default=100_000)
+    p.add_argument("--clusters", type=int, default=8, help="clusters in the batch timing")
+    p.add_argument("--threads", type=int, default=None, help="RAYON_NUM_THREADS (default: all)")
+    p.set_defaults(func=_run_analysis)
+
+
+def _run_analysis(args) -> None:
+    if args.threads is not None:
+        if args.threads < 1:
+            raise SystemExit("--threads must be >= 1")
+        os.environ["RAYON_NUM_THREADS"] = str(args.threads)  # read when the pool starts
+    rows = bench_analysis(args)
+    threads = os.environ.get("RAYON_NUM_THREADS", f"all ({os.cpu_count()} cpus)")
+    print(f"threads: {threads}")
+    print(f"{'benchmark':<52} {'wall [s]':>10} {'cpu [s]':>10}  note")
+    for name, (wall, cpu), note in rows:
+        print(f"{name:<52} {wall:>10.4g} {cpu:>10.4g}  {note}")
+
+
 def compact_cluster(n, seed=0, min_gap=1e-3, max_gap=0.3):
     """Seeded compact random cluster of ``n`` unit spheres (positions in radii).
 
@@ -109,7 +372,7 @@ def compact_cluster(n, seed=0, min_gap=1e-3, max_gap=0.3):
     return pos
 
 
-def _median_time(fn, repeats):
+def _median_call(fn, repeats):
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
@@ -126,7 +389,7 @@ def bench_hydro(sizes, repeats, parallel=True, seed=1):
         rng = np.random.default_rng(seed + n)
         f = rng.normal(size=(n, 3))
         hydro.velocities(x, forces=f, shear_rate=1.0, parallel=parallel)  # warm-up (tables)
-        t_call = _median_time(
+        t_call = _median_call(
             lambda x=x, f=f: hydro.velocities(x, forces=f, shear_rate=1.0, parallel=parallel),
             repeats,
         )
@@ -149,7 +412,7 @@ def _cmd_hydro(args):
     for n, gap, tc, td in rows:
         print(f"| {n} | {gap:.1e} | {1e3 * tc:.2f} | {1e3 * td:.2f} | {tc / td:.2f} |")
     print(f"\nPeak RSS after the run (N up to {max(sizes)}): {peak:.0f} MiB")
-    return 0
+    return None
 
 
 def add_hydro_parser(sub) -> None:
@@ -159,6 +422,7 @@ def add_hydro_parser(sub) -> None:
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--sequential", action="store_true", help="parallel = False")
     p.set_defaults(func=_cmd_hydro)
+
 
 
 def bench_efficiency(grid: int = 20, repeats: int = 1, soft_nodes: int = 3) -> dict:
@@ -253,7 +517,8 @@ def add_efficiency_parser(sub) -> None:
 
 
 #: Subcommand registrars; other benchmarks add theirs here.
-SUBCOMMANDS = [add_mc_parser, add_hydro_parser, add_efficiency_parser]
+SUBCOMMANDS = [add_hydro_parser, add_mc_parser, add_sweep_parser, add_analysis_parser,
+               add_efficiency_parser]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -262,13 +527,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     for add in SUBCOMMANDS:
         add(sub)
     args = parser.parse_args(argv)
-    if getattr(args, "repeats", 1) < 1:
-        parser.error("--repeats must be >= 1")
-    out = args.func(args)
-    if isinstance(out, dict):
-        print(json.dumps(out, indent=2))
-        return 0
-    return int(out or 0)
+    result = args.func(args)
+    if result is not None:
+        print(json.dumps(result, indent=2, default=str))
+    return 0
 
 
 if __name__ == "__main__":

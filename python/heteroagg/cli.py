@@ -19,6 +19,9 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from heteroagg.demo import add_demo_parser
+from heteroagg.sweep import add_sweep_parser
+
 log = logging.getLogger("heteroagg.cli")
 
 #: File name of the run checkpoint inside the output directory.
@@ -147,7 +150,6 @@ def cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
-#: Subcommand registrars, in help order. Further subcommands add their function here.
 def add_efficiency_map_parser(sub) -> None:
     p = sub.add_parser(
         "efficiency-map",
@@ -218,7 +220,14 @@ def cmd_efficiency_map(args: argparse.Namespace) -> int:
     return 0
 
 
-SUBCOMMANDS = [add_run_parser, add_plot_parser, add_efficiency_map_parser]
+#: Subcommand registrars, in help order. Further subcommands add their function here.
+SUBCOMMANDS = [
+    add_demo_parser,
+    add_run_parser,
+    add_plot_parser,
+    add_sweep_parser,
+    add_efficiency_map_parser,
+]
 
 
 def build_parser() -> argparse.ArgumentParser:

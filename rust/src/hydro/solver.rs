@@ -9,8 +9,8 @@
 //! * (Sc⁻¹ + L + K) V = (F,T) + R_FE ε is multiplied by Sc:
 //!   (I + Sc (L + K)) V = Sc [(F,T) + L_FE ε] − Xᵀ L₁₁⁻¹ ε, one 6N LU. Sc·(sparse) is cheap for
 //!   the pairs with s < `NEAR_SEPARATION`, which enter the LU; the small corrections of the
-//!   pairs up to the taper end are added by fixed-point iteration on that LU (contraction
-//!   ≪ 1), converged to `REFINE_TOL`; if it does not converge, all pairs enter the LU.
+//!   pairs up to the taper end are added by GMRES preconditioned with that LU (spectrum near
+//!   1), converged to `REFINE_TOL`; if it does not converge, all pairs enter the LU.
 //! * Stresslets (§4.3): with w = Sc⁻¹(V + M_us M_ss⁻¹ ε) = (F,T) + L_FE ε − (L_FU + K) V,
 //!   S^H = R_SE ε − R_SU V = L₁₁⁻ᵀ(L₁₁⁻¹ ε + X w) + L_SE ε − L_SU V.
 //!
@@ -69,12 +69,15 @@ pub struct Velocities {
 }
 
 /// Pairs with s < NEAR_SEPARATION enter the factorised operator directly; the smaller
-/// corrections of pairs NEAR_SEPARATION ≤ s < TAPER_END are applied by fixed-point
-/// (Richardson) iteration on the same factorisation, converged to `REFINE_TOL`.
-pub const NEAR_SEPARATION: f64 = 3.0;
-/// Relative convergence tolerance of the far-pair iteration (max-norm of the update / of V).
-pub const REFINE_TOL: f64 = 1e-13;
+/// corrections of pairs NEAR_SEPARATION ≤ s < TAPER_END are added by GMRES preconditioned
+/// with that factorisation, converged to `REFINE_TOL` (relative residual).
+pub const NEAR_SEPARATION: f64 = 2.5;
+/// Relative residual tolerance of the far-pair iteration;
+/// far below the 1e-4 accuracy of the method, and checked against the direct solve in tests.
+pub const REFINE_TOL: f64 = 1e-11;
 const REFINE_MAX_ITER: usize = 60;
+/// Iterations used by the last far-pair refinement (diagnostics).
+static LAST_REFINE_ITERS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 /// A pair that carries a lubrication correction: spheres p < q, unit vector d from p to q, the
 /// tapered difference scalars and their 12×12 (F,T) ← (U,Ω) block.
@@ -223,10 +226,6 @@ fn mirror_lower(mut a: MatMut<'_, f64>) {
 
 /// 6×6 blocks (row sphere, block) of L_near + K, grouped by column sphere.
 type ColumnBlocks = Vec<Vec<(usize, [[f64; 6]; 6])>>;
-
-fn mat_col(m: &Mat<f64>, j: usize) -> &[f64] {
-    m.col(j).try_as_col_major().expect("contiguous").as_slice()
-}
 
 impl Resistance {
     /// Assemble R at `positions` (radii). Errors on NaN/inf or grossly overlapping spheres
@@ -452,24 +451,18 @@ impl Resistance {
         let mut g = Mat::<f64>::zeros(n6, n6);
         let fill = |q: usize, mut gq: MatMut<'_, f64>| {
             for c in 0..6 {
-                let gc = gq
-                    .rb_mut()
-                    .col_mut(c)
-                    .try_as_col_major_mut()
-                    .expect("contiguous")
-                    .as_slice_mut();
-                gc[6 * q + c] += 1.0;
-                for (p, blk) in &cols[q] {
-                    for k in 0..6 {
-                        let b = blk[k][c];
-                        if b != 0.0 {
-                            let sk = mat_col(&self.sc, 6 * p + k);
-                            for (gi, si) in gc.iter_mut().zip(sk) {
-                                *gi += si * b;
-                            }
-                        }
-                    }
-                }
+                gq[(6 * q + c, c)] += 1.0;
+            }
+            for (p, blk) in &cols[q] {
+                let b = faer::MatRef::from_row_major_array(blk);
+                faer::linalg::matmul::matmul(
+                    gq.rb_mut(),
+                    Accum::Add,
+                    self.sc.as_ref().submatrix(0, 6 * p, n6, 6),
+                    b,
+                    1.0,
+                    Par::Seq,
+                );
             }
         };
         if matches!(self.par, Par::Seq) {
@@ -572,35 +565,96 @@ impl Resistance {
             lu_solve(&mut v, stack);
             let mut converged = all_pairs || !has_far;
             if !converged {
-                let mut y = vec![0.0; n6];
-                let mut rhs = Mat::<f64>::zeros(n6, 1);
-                for _ in 0..REFINE_MAX_ITER {
-                    y.iter_mut().for_each(|e| *e = 0.0);
-                    let vv: Vec<f64> = (0..n6).map(|i| v[(i, 0)]).collect();
-                    self.lub_apply(&vv, &mut y, Some(false));
+                // GMRES on T V = V + G⁻¹ Sc L_far V = G⁻¹ c0 (real spectrum near 1), started
+                // from V₀ = G⁻¹ c0.
+                let apply_t = |x: &[f64], stack: &mut MemStack| -> Vec<f64> {
+                    let mut y = vec![0.0; n6];
+                    self.lub_apply(x, &mut y, Some(false));
                     let ym = Mat::<f64>::from_fn(n6, 1, |i, _| y[i]);
-                    rhs.copy_from(&c0);
+                    let mut z = Mat::<f64>::zeros(n6, 1);
                     faer::linalg::matmul::matmul(
-                        rhs.as_mut(),
-                        Accum::Add,
+                        z.as_mut(),
+                        Accum::Replace,
                         self.sc.as_ref(),
                         ym.as_ref(),
-                        -1.0,
+                        1.0,
                         par,
                     );
-                    lu_solve(&mut rhs, stack);
-                    let (mut dmax, mut vmax) = (0.0f64, 0.0f64);
-                    for i in 0..n6 {
-                        dmax = dmax.max((rhs[(i, 0)] - v[(i, 0)]).abs());
-                        vmax = vmax.max(rhs[(i, 0)].abs());
-                    }
-                    v.copy_from(&rhs);
-                    if !(dmax.is_finite()) {
-                        break;
-                    }
-                    if dmax <= REFINE_TOL * vmax {
+                    lu_solve(&mut z, stack);
+                    (0..n6).map(|i| x[i] + z[(i, 0)]).collect()
+                };
+                let b: Vec<f64> = (0..n6).map(|i| v[(i, 0)]).collect();
+                let bnorm = b.iter().map(|e| e * e).sum::<f64>().sqrt();
+                let mut xk = b.clone();
+                let dot = |a: &[f64], c: &[f64]| a.iter().zip(c).map(|(p, q)| p * q).sum::<f64>();
+                let mut iters = 0;
+                'restart: for _ in 0..3 {
+                    let tx = apply_t(&xk, stack);
+                    let r: Vec<f64> = (0..n6).map(|i| b[i] - tx[i]).collect();
+                    let beta = dot(&r, &r).sqrt();
+                    if beta <= REFINE_TOL * bnorm {
                         converged = true;
                         break;
+                    }
+                    let m = REFINE_MAX_ITER;
+                    let mut basis: Vec<Vec<f64>> = vec![r.iter().map(|e| e / beta).collect()];
+                    let mut h = vec![vec![0.0; m]; m + 1];
+                    let (mut cs, mut sn) = (vec![0.0; m], vec![0.0; m]);
+                    let mut gvec = vec![0.0; m + 1];
+                    gvec[0] = beta;
+                    for j in 0..m {
+                        iters += 1;
+                        let mut w = apply_t(&basis[j], stack);
+                        for (i, vi) in basis.iter().enumerate() {
+                            h[i][j] = dot(&w, vi);
+                            for (wk, vk) in w.iter_mut().zip(vi) {
+                                *wk -= h[i][j] * vk;
+                            }
+                        }
+                        h[j + 1][j] = dot(&w, &w).sqrt();
+                        for i in 0..j {
+                            let tmp = cs[i] * h[i][j] + sn[i] * h[i + 1][j];
+                            h[i + 1][j] = -sn[i] * h[i][j] + cs[i] * h[i + 1][j];
+                            h[i][j] = tmp;
+                        }
+                        let den = (h[j][j] * h[j][j] + h[j + 1][j] * h[j + 1][j]).sqrt();
+                        if !(den.is_finite() && den > 0.0) {
+                            break 'restart;
+                        }
+                        cs[j] = h[j][j] / den;
+                        sn[j] = h[j + 1][j] / den;
+                        let hj1 = h[j + 1][j];
+                        h[j][j] = den;
+                        h[j + 1][j] = 0.0;
+                        gvec[j + 1] = -sn[j] * gvec[j];
+                        gvec[j] *= cs[j];
+                        let done = gvec[j + 1].abs() <= REFINE_TOL * bnorm;
+                        if done || j + 1 == m || hj1 == 0.0 {
+                            // back substitution and update
+                            let k = j + 1;
+                            let mut yv = vec![0.0; k];
+                            for i in (0..k).rev() {
+                                let s: f64 = (i + 1..k).map(|l| h[i][l] * yv[l]).sum();
+                                yv[i] = (gvec[i] - s) / h[i][i];
+                            }
+                            for (i, vi) in basis.iter().take(k).enumerate() {
+                                for (xe, ve) in xk.iter_mut().zip(vi) {
+                                    *xe += yv[i] * ve;
+                                }
+                            }
+                            if done || hj1 == 0.0 {
+                                converged = true;
+                                break 'restart;
+                            }
+                            continue 'restart;
+                        }
+                        basis.push(w.iter().map(|e| e / hj1).collect());
+                    }
+                }
+                LAST_REFINE_ITERS.store(iters, std::sync::atomic::Ordering::Relaxed);
+                if converged {
+                    for i in 0..n6 {
+                        v[(i, 0)] = xk[i];
                     }
                 }
             }
@@ -1594,6 +1648,7 @@ mod tests {
             }
             s += 0.25;
         }
+        eprintln!("largest error caused by the lubrication cut: {worst:.3e}");
         assert!(worst <= 1e-4, "error of the lubrication cut {worst}");
         // Continuity: U(s) sampled with step 1e-4 across the taper; the largest step must be of
         // the size of the smooth slope × step (no jumps at TAPER_START or TAPER_END).
@@ -1614,6 +1669,60 @@ mod tests {
                     "discontinuity at s={s0}: {d1} vs {d2}"
                 );
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod profile {
+    use super::*;
+    #[test]
+    #[ignore]
+    fn profile_parts() {
+        let n = 200;
+        let m = 6usize;
+        let mut pos = Vec::new();
+        'o: for i in 0..m {
+            for j in 0..m {
+                for k in 0..m {
+                    if pos.len() == n {
+                        break 'o;
+                    }
+                    pos.push([
+                        2.05 * i as f64 + 0.01 * (j % 3) as f64,
+                        2.05 * j as f64,
+                        2.05 * k as f64 + 0.02 * (i % 2) as f64,
+                    ]);
+                }
+            }
+        }
+        let opts = HydroOptions::default();
+        let f = vec![[0.1, 0.2, 0.3]; n];
+        let t = vec![[0.0; 3]; n];
+        let _ = velocities(&pos, &f, &t, 1.0, &opts).unwrap();
+        for _ in 0..3 {
+            let t0 = std::time::Instant::now();
+            let res = Resistance::assemble(&pos, &opts).unwrap();
+            let t1 = t0.elapsed().as_secs_f64();
+            let flow = LinearFlow::simple_shear(1.0).unwrap();
+            let t2 = std::time::Instant::now();
+            let g = res.build_g(&[], false);
+            let tg = t2.elapsed().as_secs_f64();
+            std::hint::black_box(&g);
+            let t3 = std::time::Instant::now();
+            let _ = res.solve_linear_flow(&f, &t, &flow, &[]).unwrap();
+            let ts = t3.elapsed().as_secs_f64();
+            eprintln!(
+                "iters {}",
+                LAST_REFINE_ITERS.load(std::sync::atomic::Ordering::Relaxed)
+            );
+            let mut y = vec![0.0; 6 * n];
+            let v = vec![1.0; 6 * n];
+            let t4 = std::time::Instant::now();
+            res.lub_apply(&v, &mut y, Some(false));
+            let tl = t4.elapsed().as_secs_f64();
+            let near = res.lub.iter().filter(|l| l.near).count();
+            eprintln!("assemble {t1:.4} build_g {tg:.4} solve {ts:.4} far-apply {tl:.5} pairs {} near {near} bare {:.4}", res.lub.len(), time_dense_algebra(n, true));
         }
     }
 }
