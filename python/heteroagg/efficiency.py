@@ -368,12 +368,9 @@ def efficiency_map(
     side = 2.0 * zeta
     t_start = time.perf_counter()
     if adaptive:
-        count = [0]
-
         def prog(done):
-            count[0] += 0  # totals unknown in adaptive mode
             if progress is not None:
-                progress(done, -1)
+                progress(done, -1)  # the total is not known in advance
 
         eta, err, table, boundary = _adaptive(
             psi_alpha, psi_beta, params, options, nthreads, side, int(adaptive_columns),

@@ -354,6 +354,46 @@ pub fn grid_efficiency(nodes: &[(f64, f64)], outcomes: &[Outcome], cell_area: f6
     s / (8.0 / 3.0)
 }
 
+impl SdDem {
+    /// The model the Monte Carlo needs (`mc::make_model("sd-dem", opts)`): physical parameters
+    /// by their `PhysicalParams` names (SI; Table 1 defaults for missing ones), types A = 0
+    /// (psi_a) and B = 1 (psi_b), restructuring and strain limit from the options, default
+    /// step control otherwise.
+    pub fn from_model_options(opts: &crate::mc::ModelOptions) -> Result<Self> {
+        let d = ColloidParams::default();
+        let g = |k: &str, v: f64| opts.physical(k).unwrap_or(v);
+        let colloid = ColloidParams {
+            radius: g("radius", d.radius),
+            hamaker: g("hamaker", d.hamaker),
+            z0: g("z0", d.z0),
+            retardation_wavelength: g("retardation_wavelength", d.retardation_wavelength),
+            kappa: g("kappa", d.kappa),
+            relative_permittivity: g("relative_permittivity", d.relative_permittivity),
+            youngs_modulus: g("youngs_modulus", d.youngs_modulus),
+            poisson_ratio: g("poisson_ratio", d.poisson_ratio),
+        };
+        let a = colloid.radius;
+        let delta = g("lubrication_cutoff", 0.1e-9);
+        let dem = DemOptions {
+            restructure_strain: opts.restructure_strain,
+            max_strain: opts.max_encounter_strain,
+            closure_guard: 1e-9 / a,
+            overlap_tolerance: 5e-9 / a,
+            gap_floor: delta / a,
+            ..DemOptions::default()
+        };
+        SdDem::new(
+            colloid,
+            g("viscosity", 1e-3),
+            g("shear_rate", 10.0),
+            vec![g("psi_a", 0.04), g("psi_b", -0.04)],
+            delta,
+            1e-9,
+            dem,
+        )
+    }
+}
+
 /// The SD-DEM as the Monte Carlo encounter model (SPEC §4, §6): the engine has placed and
 /// rotated both aggregates; outcome and final coordinates come from [`SdDem::encounter`].
 impl crate::mc::EncounterModel for SdDem {
@@ -473,6 +513,21 @@ mod tests {
         assert_eq!(mc.outcome, crate::mc::Outcome::Aggregated);
         assert_eq!(mc.positions.len(), 2);
         assert_eq!(mc.steps, out.steps);
+    }
+
+    #[test]
+    fn from_model_options_reads_physical_names() {
+        let mut o = crate::mc::ModelOptions::default();
+        o.physical.push(("psi_a".into(), 0.03));
+        o.physical.retain(|(k, _)| k != "shear_rate");
+        o.physical.push(("shear_rate".into(), 50.0));
+        o.restructure_strain = 4.0;
+        let m = SdDem::from_model_options(&o).unwrap();
+        assert_eq!(m.psi, vec![0.03, -0.04]);
+        assert_eq!(m.shear_rate, 50.0);
+        assert_eq!(m.dem.restructure_strain, 4.0);
+        assert!((m.dem.gap_floor - 2e-4).abs() < 1e-15);
+        assert_eq!(crate::mc::EncounterModel::name(&m), "sd-dem");
     }
 
     #[test]
