@@ -182,6 +182,9 @@ class EfficiencyMap:
         os.close(fd)
         try:
             pq.write_table(tab, tmp)
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600
             os.replace(tmp, path)
         except BaseException:
             if os.path.exists(tmp):
