@@ -125,9 +125,23 @@ def test_wall_time_limit_and_max_encounters(tmp_path):
     assert part.stop_reason == "wall_time_limit" and not part.complete and ck.exists()
 
 
-def test_sd_dem_not_in_this_build():
-    with pytest.raises(ValueError, match="sd-dem encounter model not available"):
-        Simulation(CFG.replace(encounter_model="sd-dem")).run()
+def test_sd_dem_runs_real_encounters():
+    """A few SD-DEM encounters of monomers: DEM steps are taken, and every aggregated encounter
+    leaves a bonded pair at the DMT equilibrium overlap (|h| well under 1 nm = 0.002 a)."""
+    cfg = CFG.replace(encounter_model="sd-dem", n_particles=6, x_a=0.5, max_encounters=4,
+                      snapshot_every=1)
+    r = Simulation(cfg).run()
+    assert r.events.height == 4
+    assert (r.events["steps"] > 0).all()
+    agg = r.events.filter(pl.col("outcome") == "aggregated")
+    for row in r.clusters.filter(pl.col("size") == 2).iter_rows(named=True):
+        sel = (pl.col("snapshot") == row["snapshot"]) & (pl.col("id") == row["id"])
+        p = r.particles.filter(sel)
+        xyz = p.select("x", "y", "z").to_numpy()
+        gap = np.linalg.norm(xyz[1] - xyz[0]) - 2.0
+        assert -0.002 < gap <= 0.0
+    assert set(r.events["outcome"].cast(pl.Utf8)) <= {"aggregated", "missed", "timeout"}
+    assert agg.height == r.events["id_product"].is_not_null().sum()
 
 
 def test_realizations_parallel_equals_sequential(result):

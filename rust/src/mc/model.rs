@@ -179,13 +179,10 @@ impl Default for ModelOptions {
 }
 
 /// Build an encounter model by name ("ballistic" or "sd-dem").
-pub fn make_model(name: &str, _opts: &ModelOptions) -> Result<Arc<dyn EncounterModel>> {
+pub fn make_model(name: &str, opts: &ModelOptions) -> Result<Arc<dyn EncounterModel>> {
     match name {
         "ballistic" => Ok(Arc::new(Ballistic)),
-        "sd-dem" => Err(HeteroaggError::invalid(
-            "encounter_model",
-            "sd-dem encounter model not available in this build",
-        )),
+        "sd-dem" => Ok(Arc::new(crate::dem::encounter::SdDem::from_model_options(opts)?)),
         other => Err(HeteroaggError::invalid(
             "encounter_model",
             format!("unknown encounter model {other:?} (expected \"sd-dem\" or \"ballistic\")"),
@@ -368,10 +365,12 @@ mod tests {
                 .name(),
             "ballistic"
         );
-        let e = make_model("sd-dem", &ModelOptions::default())
-            .err()
-            .unwrap();
-        assert!(e.to_string().contains("not available in this build"));
+        assert_eq!(
+            make_model("sd-dem", &ModelOptions::default())
+                .unwrap()
+                .name(),
+            "sd-dem"
+        );
         assert!(make_model("foo", &ModelOptions::default()).is_err());
     }
 }
