@@ -59,7 +59,7 @@ def relative_motion_functions(s_values, shear_rate: float = 1.0) -> dict[str, np
     return out
 
 
-def run_demo(out: Path, grid: int = 20, n_particles: int = 60, strain_end: float = 2000.0,
+def run_demo(out: Path, grid: int = 20, n_particles: int = 100, strain_end: float = 1e4,
              threads: int | None = None) -> dict:
     """Run the demo, write figures into ``out`` and return the computed numbers."""
     import matplotlib
@@ -146,8 +146,8 @@ def add_demo_parser(sub) -> None:
     p = sub.add_parser("demo", help="run the demo on the built-in defaults (paper Table 1)")
     p.add_argument("--out", type=Path, default=Path("heteroagg-demo"), help="output directory")
     p.add_argument("--grid", type=int, default=20, help="efficiency-map grid size")
-    p.add_argument("--n-particles", type=int, default=60, help="primaries in the MC run")
-    p.add_argument("--strain-end", type=float, default=2000.0, help="strain γ̇t of the MC run")
+    p.add_argument("--n-particles", type=int, default=100, help="primaries in the MC run")
+    p.add_argument("--strain-end", type=float, default=1e4, help="strain γ̇t of the MC run")
     p.add_argument("--threads", type=int, default=None)
     p.set_defaults(func=_cmd_demo)
 
