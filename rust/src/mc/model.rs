@@ -182,7 +182,9 @@ impl Default for ModelOptions {
 pub fn make_model(name: &str, opts: &ModelOptions) -> Result<Arc<dyn EncounterModel>> {
     match name {
         "ballistic" => Ok(Arc::new(Ballistic)),
-        "sd-dem" => Ok(Arc::new(crate::dem::encounter::SdDem::from_model_options(opts)?)),
+        "sd-dem" => Ok(Arc::new(crate::dem::encounter::SdDem::from_model_options(
+            opts,
+        )?)),
         other => Err(HeteroaggError::invalid(
             "encounter_model",
             format!("unknown encounter model {other:?} (expected \"sd-dem\" or \"ballistic\")"),
