@@ -11,6 +11,7 @@ pub mod analysis;
 pub mod colloid;
 pub mod dem;
 pub mod error;
+pub mod geometry;
 pub mod hydro;
 pub mod mc;
 

@@ -94,23 +94,7 @@ pub fn random_rotation<R: Rng>(rng: &mut R) -> [[f64; 3]; 3] {
     let (s1, s2) = ((1.0 - u1).sqrt(), u1.sqrt());
     let (x, y) = (s1 * (TAU * u2).sin(), s1 * (TAU * u2).cos());
     let (z, w) = (s2 * (TAU * u3).sin(), s2 * (TAU * u3).cos());
-    [
-        [
-            1.0 - 2.0 * (y * y + z * z),
-            2.0 * (x * y - z * w),
-            2.0 * (x * z + y * w),
-        ],
-        [
-            2.0 * (x * y + z * w),
-            1.0 - 2.0 * (x * x + z * z),
-            2.0 * (y * z - x * w),
-        ],
-        [
-            2.0 * (x * z - y * w),
-            2.0 * (y * z + x * w),
-            1.0 - 2.0 * (x * x + y * y),
-        ],
-    ]
+    crate::geometry::rotation_matrix([w, x, y, z])
 }
 
 /// One projected particle inside a grid cell.
