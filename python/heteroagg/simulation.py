@@ -39,6 +39,7 @@ __all__ = [
     "Simulation",
     "SimulationResult",
     "run_realizations",
+    "snapshot_seed",
 ]
 
 log = logging.getLogger(__name__)
@@ -83,6 +84,13 @@ class SimulationConfig:
     restructure_strain : strain γ̇Δt integrated after first contact (SPEC §4, ≥ 0).
     max_encounter_strain : strain limit of one encounter (SPEC §4, > 0).
     checkpoint_every : seconds of wall time between periodic checkpoints (> 0).
+    contact_gap : contact definition of the snapshot structure analysis, m: two primaries touch
+        when their surface gap h ≤ contact_gap (SPEC §7). None: the model's own definition,
+        h ≤ 0 for "sd-dem" (bonded pairs overlap by a fraction of a nm) and h ≤ 1e-9 a for
+        "ballistic" (it places touching pairs at exactly 2a, up to rounding).
+    surface_orientations : random views per cluster of the dart method for φ_A (paper: 100).
+    surface_darts : darts per view (paper: 10⁵). The dart streams of snapshot s derive from
+        (seed, s) (:func:`snapshot_seed`), so results stay reproducible and resumable.
     """
 
     x_a: float = 0.5
@@ -99,6 +107,9 @@ class SimulationConfig:
     restructure_strain: float = 10.0
     max_encounter_strain: float = 500.0
     checkpoint_every: float = 60.0
+    contact_gap: float | None = None
+    surface_orientations: int = 100
+    surface_darts: int = 100_000
 
     def __post_init__(self) -> None:
         def real(name: str, lo: float | None = None, hi: float | None = None,
@@ -141,6 +152,15 @@ class SimulationConfig:
         real("restructure_strain", 0.0, lo_open=False)
         real("max_encounter_strain", 0.0)
         real("checkpoint_every", 0.0)
+        if self.contact_gap is not None:
+            real("contact_gap")
+        integer("surface_orientations", 1)
+        if self.surface_orientations > 2**32 - 1:
+            raise ValueError(f"surface_orientations: must be < 2**32, got "
+                             f"{self.surface_orientations}")
+        integer("surface_darts", 1)
+        if self.surface_darts >= 2**64:
+            raise ValueError(f"surface_darts: must be < 2**64, got {self.surface_darts}")
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict of the fields (JSON-serialisable)."""
@@ -211,9 +231,26 @@ def _params_from_dict(d: dict[str, Any]) -> Any:
     return _FallbackParams(radius=float(d["radius"]), shear_rate=float(d["shear_rate"]))
 
 
+#: Default contact tolerance of the snapshot analysis per model, in units of a.
+_MODEL_CONTACT_GAP = {"sd-dem": 0.0, "ballistic": 1e-9}
+
+
+def snapshot_seed(seed: int, snapshot: int) -> int:
+    """Seed of the dart streams used for the φ_A of snapshot ``snapshot`` of the realization
+    ``seed`` (pass it as ``seed=`` to :func:`heteroagg.analysis.analyse_clusters` on that
+    snapshot's particles to reproduce the stored values)."""
+    return int(_core.mc_snapshot_seed(int(seed), int(snapshot)))
+
+
 def _core_config(config: SimulationConfig, params_dict: dict[str, Any]) -> dict[str, Any]:
     d = config.to_dict()
     d.pop("checkpoint_every")
+    gap = d.pop("contact_gap")
+    d["contact_gap"] = (_MODEL_CONTACT_GAP[config.encounter_model] if gap is None
+                        else float(gap) / params_dict["radius"])
+    a_gap = d["contact_gap"]
+    if a_gap <= -2.0:
+        raise ValueError(f"contact_gap: must be > -2 radius, got {gap!r} m")
     d["shear_rate"] = params_dict["shear_rate"]
     d["radius"] = params_dict["radius"]
     d["model_params"] = json.dumps(params_dict, sort_keys=True)
@@ -255,7 +292,10 @@ class SimulationResult:
         ("aggregated"/"missed"/"timeout"), id_product (merged id or null), steps,
         encounter_strain, wall_time (s, not reproducible).
     clusters : snapshots every ``snapshot_every`` encounters of clusters with P ≥ 2: snapshot,
-        encounter, id, size (P), n_a, n_b, r_outer, r_g (units of a).
+        encounter, id, size (P), n_a, n_b, r_outer, r_g (units of a), n_c_minority (mean
+        contacts per B), theta_mean, theta_std (θ_ABA, degrees), n_theta (ABA triples), phi_a
+        (paper's dart method), phi_a_accessible (probe-accessible surface); NaN where undefined.
+        Rows of a snapshot are in increasing id.
     particles : coordinates of the snapshot clusters relative to their centre of mass (units of
         a): snapshot, id, index, type (0 = A, 1 = B), x, y, z.
     config, seed, params : the configuration, its seed and the physical parameters (dict, SI).

@@ -17,11 +17,29 @@ use super::aggregate::{outer_radius, Aggregate, TYPE_A, TYPE_B};
 use super::codec::{Reader, Writer};
 use super::model::{EncounterInput, EncounterModel, Outcome};
 use super::sampling::{apply, rotation_matrix, sample_offset, uniform_quaternion};
+use crate::analysis::{analyse_clusters, AnalysisOptions};
 use crate::error::{HeteroaggError, Result};
 use crate::mc_table;
 
+/// Seed of the dart streams of snapshot `snapshot` of the realization `seed`:
+/// splitmix64(splitmix64(seed) ⊕ snapshot·0x9E3779B97F4A7C15). Results stay a pure function of
+/// (seed, configuration), so resumed runs reproduce the uninterrupted ones.
+pub fn snapshot_seed(seed: u64, snapshot: u64) -> u64 {
+    splitmix64(splitmix64(seed) ^ snapshot.wrapping_mul(0x9E37_79B9_7F4A_7C15))
+}
+
+/// The splitmix64 finaliser (Steele, Lea & Flood 2014).
+fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
 /// Checkpoint format version written and read by this build.
-pub const CHECKPOINT_VERSION: u32 = 1;
+/// Version 2: structure observables in the clusters table and the analysis settings in the
+/// configuration.
+pub const CHECKPOINT_VERSION: u32 = 2;
 
 /// Sentinel for "no product aggregate" in the events table.
 pub const NO_ID: u64 = u64::MAX;
@@ -61,6 +79,14 @@ pub struct McConfig {
     pub max_encounter_strain: f64,
     /// Further model parameters, serialised by the caller (part of the run identity).
     pub model_params: String,
+    /// Contact definition of the snapshot analysis: gap h = |r| − 2a ≤ contact_gap, in units of
+    /// a (SPEC §7; the ballistic model places touching pairs at 2a up to rounding, so it needs
+    /// a tiny positive tolerance, the SD-DEM bonds overlap and 0 suffices).
+    pub contact_gap: f64,
+    /// Random views per cluster of the dart method (paper: 100).
+    pub surface_orientations: u64,
+    /// Darts per view of the dart method (paper: 10⁵).
+    pub surface_darts: u64,
     /// Free-form metadata of the caller (stored in checkpoints, not part of the run identity).
     pub meta: String,
 }
@@ -84,6 +110,9 @@ impl Default for McConfig {
             restructure_strain: 10.0,
             max_encounter_strain: 500.0,
             model_params: String::new(),
+            contact_gap: 0.0,
+            surface_orientations: 100,
+            surface_darts: 100_000,
             meta: String::new(),
         }
     }
@@ -136,6 +165,21 @@ impl McConfig {
         if self.snapshot_every == 0 {
             return Err(HeteroaggError::invalid("snapshot_every", "must be ≥ 1"));
         }
+        if !self.contact_gap.is_finite() || self.contact_gap <= -2.0 {
+            return Err(HeteroaggError::invalid(
+                "contact_gap",
+                format!("must be finite and > -2a, got {}", self.contact_gap),
+            ));
+        }
+        if self.surface_orientations == 0 || self.surface_orientations > u32::MAX as u64 {
+            return Err(HeteroaggError::invalid(
+                "surface_orientations",
+                format!("must be in 1..=2^32-1, got {}", self.surface_orientations),
+            ));
+        }
+        if self.surface_darts == 0 {
+            return Err(HeteroaggError::invalid("surface_darts", "must be ≥ 1"));
+        }
         if self.model.is_empty() {
             return Err(HeteroaggError::invalid(
                 "encounter_model",
@@ -152,7 +196,7 @@ impl McConfig {
             "x_a={:016x};n_particles={};volume_fraction={:016x};zeta={:016x};shear_rate={:016x};\
              radius={:016x};seed={};strain_end={:016x};max_encounters={:?};sample_every={};\
              snapshot_every={};model={};restructure_strain={:016x};max_encounter_strain={:016x};\
-             model_params={}",
+             model_params={};contact_gap={:016x};surface_orientations={};surface_darts={}",
             self.x_a.to_bits(),
             self.n_particles,
             self.volume_fraction.to_bits(),
@@ -167,7 +211,10 @@ impl McConfig {
             self.model,
             self.restructure_strain.to_bits(),
             self.max_encounter_strain.to_bits(),
-            self.model_params
+            self.model_params,
+            self.contact_gap.to_bits(),
+            self.surface_orientations,
+            self.surface_darts
         )
     }
 
@@ -192,7 +239,10 @@ impl McConfig {
             model,
             restructure_strain,
             max_encounter_strain,
-            model_params
+            model_params,
+            contact_gap,
+            surface_orientations,
+            surface_darts
         );
         d
     }
@@ -214,6 +264,9 @@ impl McConfig {
         w.f64("restructure_strain", self.restructure_strain);
         w.f64("max_encounter_strain", self.max_encounter_strain);
         w.str("model_params", &self.model_params);
+        w.f64("contact_gap", self.contact_gap);
+        w.u64("surface_orientations", self.surface_orientations);
+        w.u64("surface_darts", self.surface_darts);
         w.str("meta", &self.meta);
     }
 
@@ -235,6 +288,9 @@ impl McConfig {
             restructure_strain: r.f64("restructure_strain")?,
             max_encounter_strain: r.f64("max_encounter_strain")?,
             model_params: r.str("model_params")?,
+            contact_gap: r.f64("contact_gap")?,
+            surface_orientations: r.u64("surface_orientations")?,
+            surface_darts: r.u64("surface_darts")?,
             meta: r.str("meta")?,
         };
         Ok(c)
@@ -292,7 +348,9 @@ mc_table!(
 );
 
 mc_table!(
-    /// Cluster snapshots (P ≥ 2) every `snapshot_every` encounters; radii in units of a.
+    /// Cluster snapshots (P ≥ 2) every `snapshot_every` encounters, rows in increasing id;
+    /// radii in units of a. Structure observables (SPEC §7, [`crate::analysis`]) with contact
+    /// h ≤ `contact_gap`; NaN where undefined (no B, no ABA triple).
     Clusters {
         snapshot: u64,
         encounter: u64,
@@ -302,6 +360,17 @@ mc_table!(
         n_b: u64,
         r_outer: f64,
         r_g: f64,
+        /// Mean number of contacts per B particle.
+        n_c_minority: f64,
+        /// Mean and population standard deviation of θ_ABA = 2 arcsin(d_AA/4a), degrees.
+        theta_mean: f64,
+        theta_std: f64,
+        /// Number of ABA triples.
+        n_theta: u64,
+        /// φ_A, paper's dart method.
+        phi_a: f64,
+        /// φ_A, probe-accessible surface only.
+        phi_a_accessible: f64,
     }
 );
 
@@ -329,13 +398,20 @@ pub struct McTables {
 }
 
 impl McTables {
-    /// Equality ignoring the (non-reproducible) wall-time column of the events.
+    /// Bitwise equality (NaN equals NaN) ignoring the (non-reproducible) wall-time column of
+    /// the events.
     pub fn same_result(&self, other: &Self) -> bool {
-        let mut a = self.clone();
-        let mut b = other.clone();
-        a.events.wall_time.clear();
-        b.events.wall_time.clear();
-        a == b
+        let bytes = |t: &Self| {
+            let mut t = t.clone();
+            t.events.wall_time.clear();
+            let mut w = Writer::default();
+            t.timeseries.write(&mut w);
+            t.events.write(&mut w);
+            t.clusters.write(&mut w);
+            t.particles.write(&mut w);
+            w.finish(CHECKPOINT_VERSION)
+        };
+        bytes(self) == bytes(other)
     }
 }
 
@@ -719,7 +795,7 @@ impl Engine {
             self.sample();
         }
         if self.encounters % self.config.snapshot_every == 0 {
-            self.snapshot();
+            self.snapshot()?;
         }
         Ok(())
     }
@@ -754,13 +830,34 @@ impl Engine {
         ts.large.push(norm(large, self.config.n_particles));
     }
 
-    /// Record all clusters with P ≥ 2 (SPEC §7).
-    fn snapshot(&mut self) {
+    /// Record all clusters with P ≥ 2 (SPEC §7), in increasing id, with their structure
+    /// (analysed in parallel over clusters; the dart streams derive from
+    /// [`snapshot_seed`]`(seed, snapshot)`, cluster c of the snapshot uses streams (c << 32) | k).
+    fn snapshot(&mut self) -> Result<()> {
         let s = self.snapshots;
-        for a in &self.population {
-            if a.size() < 2 {
-                continue;
-            }
+        let mut order: Vec<usize> = (0..self.population.len())
+            .filter(|&k| self.population[k].size() >= 2)
+            .collect();
+        order.sort_unstable_by_key(|&k| self.population[k].id);
+        let input: Vec<(&[[f64; 3]], &[u8])> = order
+            .iter()
+            .map(|&k| {
+                let a = &self.population[k];
+                (a.positions.as_slice(), a.types.as_slice())
+            })
+            .collect();
+        let opts = AnalysisOptions {
+            contact_gap: self.config.contact_gap,
+            paper: true,
+            accessible: true,
+            orientations: self.config.surface_orientations as usize,
+            darts: self.config.surface_darts,
+            seed: snapshot_seed(self.config.seed, s),
+            include_sphere_inertia: false,
+        };
+        let structure = analyse_clusters(&input, 1.0, &opts)?;
+        for (&k, st) in order.iter().zip(&structure) {
+            let a = &self.population[k];
             let c = &mut self.tables.clusters;
             c.snapshot.push(s);
             c.encounter.push(self.encounters);
@@ -770,6 +867,12 @@ impl Engine {
             c.n_b.push(a.n_b() as u64);
             c.r_outer.push(a.outer_radius());
             c.r_g.push(a.radius_of_gyration());
+            c.n_c_minority.push(st.n_c_minority_mean);
+            c.theta_mean.push(st.theta_mean);
+            c.theta_std.push(st.theta_std);
+            c.n_theta.push(st.n_theta as u64);
+            c.phi_a.push(st.phi_a);
+            c.phi_a_accessible.push(st.phi_a_accessible);
             let p = &mut self.tables.particles;
             for (k, (x, &t)) in a.positions.iter().zip(&a.types).enumerate() {
                 p.snapshot.push(s);
@@ -782,6 +885,7 @@ impl Engine {
             }
         }
         self.snapshots += 1;
+        Ok(())
     }
 
     /// Serialise the whole state (configuration, population, clock, counters, tables).

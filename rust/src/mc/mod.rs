@@ -13,8 +13,8 @@ mod tests;
 
 pub use aggregate::{Aggregate, TYPE_A, TYPE_B};
 pub use engine::{
-    checkpoint_config, run_realizations, Engine, McConfig, McTables, Status, StopReason,
-    CHECKPOINT_VERSION, NO_ID,
+    checkpoint_config, run_realizations, snapshot_seed, Engine, McConfig, McTables, Status,
+    StopReason, CHECKPOINT_VERSION, NO_ID,
 };
 pub use model::{
     make_model, Ballistic, EncounterInput, EncounterModel, EncounterOutput, ModelOptions, Outcome,

@@ -16,6 +16,9 @@ fn ballistic_config(n: u64, seed: u64) -> McConfig {
         seed,
         strain_end: 1e4,
         model: "ballistic".into(),
+        contact_gap: 1e-9,
+        surface_orientations: 4,
+        surface_darts: 200,
         ..McConfig::default()
     }
 }
@@ -454,4 +457,60 @@ fn model_shapes_are_kept() {
         }
     }
     assert_eq!(ev.steps, vec![3; 6]);
+}
+
+/// Snapshot structure columns equal a direct `analysis::analyse_clusters` call on the stored
+/// coordinates with the snapshot's seed; with the ballistic contact tolerance every particle of
+/// a cluster touches another one, so ⟨n_c⟩ of the B particles is ≥ 1.
+#[test]
+fn snapshot_structure_matches_direct_analysis() {
+    use crate::analysis::{analyse_clusters, AnalysisOptions};
+    let mut e = engine(80, 5);
+    e.advance(300, None).unwrap();
+    let t = e.tables();
+    let c = &t.clusters;
+    let p = &t.particles;
+    assert!(!c.snapshot.is_empty());
+    let last = *c.snapshot.last().unwrap();
+    let rows: Vec<usize> = (0..c.snapshot.len())
+        .filter(|&r| c.snapshot[r] == last)
+        .collect();
+    let mut clusters = Vec::new();
+    for &r in &rows {
+        let (pos, ty): (Vec<[f64; 3]>, Vec<u8>) = (0..p.snapshot.len())
+            .filter(|&k| p.snapshot[k] == last && p.id[k] == c.id[r])
+            .map(|k| ([p.x[k], p.y[k], p.z[k]], p.kind[k]))
+            .unzip();
+        clusters.push((pos, ty));
+    }
+    let input: Vec<(&[[f64; 3]], &[u8])> = clusters
+        .iter()
+        .map(|(x, t)| (x.as_slice(), t.as_slice()))
+        .collect();
+    let opts = AnalysisOptions {
+        contact_gap: 1e-9,
+        accessible: true,
+        orientations: 4,
+        darts: 200,
+        seed: super::snapshot_seed(5, last),
+        ..Default::default()
+    };
+    let want = analyse_clusters(&input, 1.0, &opts).unwrap();
+    for (k, &r) in rows.iter().enumerate() {
+        let w = &want[k];
+        assert_eq!(c.phi_a[r].to_bits(), w.phi_a.to_bits());
+        assert_eq!(
+            c.phi_a_accessible[r].to_bits(),
+            w.phi_a_accessible.to_bits()
+        );
+        assert_eq!(c.n_c_minority[r].to_bits(), w.n_c_minority_mean.to_bits());
+        assert_eq!(c.theta_mean[r].to_bits(), w.theta_mean.to_bits());
+        assert_eq!(c.n_theta[r], w.n_theta as u64);
+        if c.n_b[r] > 0 {
+            assert!(c.n_c_minority[r] >= 1.0, "B without contact");
+        }
+    }
+    assert!(rows.windows(2).all(|w| c.id[w[0]] < c.id[w[1]]));
+    // distinct snapshots use distinct dart streams
+    assert_ne!(super::snapshot_seed(5, 0), super::snapshot_seed(5, 1));
 }

@@ -45,6 +45,9 @@ fn config_from_dict(d: &Bound<'_, PyDict>) -> PyResult<McConfig> {
         restructure_strain: get(d, "restructure_strain")?,
         max_encounter_strain: get(d, "max_encounter_strain")?,
         model_params: get(d, "model_params")?,
+        contact_gap: get(d, "contact_gap")?,
+        surface_orientations: get(d, "surface_orientations")?,
+        surface_darts: get(d, "surface_darts")?,
         meta: get(d, "meta")?,
     })
 }
@@ -67,6 +70,9 @@ fn config_to_dict<'py>(py: Python<'py>, c: &McConfig) -> PyResult<Bound<'py, PyD
     d.set_item("restructure_strain", c.restructure_strain)?;
     d.set_item("max_encounter_strain", c.max_encounter_strain)?;
     d.set_item("model_params", &c.model_params)?;
+    d.set_item("contact_gap", c.contact_gap)?;
+    d.set_item("surface_orientations", c.surface_orientations)?;
+    d.set_item("surface_darts", c.surface_darts)?;
     d.set_item("meta", &c.meta)?;
     Ok(d)
 }
@@ -261,8 +267,15 @@ fn mc_run_realizations<'py>(
         .collect()
 }
 
+/// Seed of the dart streams of one snapshot of a realization (see `mc::snapshot_seed`).
+#[pyfunction]
+fn mc_snapshot_seed(seed: u64, snapshot: u64) -> u64 {
+    mc::snapshot_seed(seed, snapshot)
+}
+
 pub(super) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyMcEngine>()?;
+    m.add_function(wrap_pyfunction!(mc_snapshot_seed, m)?)?;
     m.add_function(wrap_pyfunction!(mc_checkpoint_config, m)?)?;
     m.add_function(wrap_pyfunction!(mc_run_realizations, m)?)?;
     Ok(())
