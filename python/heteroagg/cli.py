@@ -6,6 +6,8 @@ Subcommands register themselves through ``add_<name>_parser(subparsers)`` functi
     heteroagg run --x-a 0.85 --n-particles 200 --seed 1 --strain-end 2e4 --model ballistic \\
         --out DIR [--resume]
     heteroagg plot DIR [DIR ...] [--out FIGDIR]
+    heteroagg figures --runs DIR --out FIGDIR
+    heteroagg reproduce [--quick] --out DIR
 
 Physical inputs are SI (shear rate in 1/s, radius in m).
 """
@@ -19,6 +21,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from heteroagg.demo import add_demo_parser
+from heteroagg.reproduce import add_figures_parser, add_reproduce_parser
 from heteroagg.sweep import add_sweep_parser
 
 log = logging.getLogger("heteroagg.cli")
@@ -150,7 +153,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 
 #: Subcommand registrars, in help order. Further subcommands add their function here.
-SUBCOMMANDS = [add_demo_parser, add_run_parser, add_plot_parser, add_sweep_parser]
+SUBCOMMANDS = [add_demo_parser, add_run_parser, add_plot_parser, add_sweep_parser,
+               add_figures_parser, add_reproduce_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,4 +1,13 @@
-"""Figures of the paper (matplotlib is imported lazily; Agg backend when there is no display)."""
+"""Figures of the paper (Figs 2–10) from stored results, in one public place.
+
+Fig 2 (pair potentials) is computed from :class:`PhysicalParams`; the population figures 4–6
+(:mod:`heteroagg.plots_mc`) and the cluster renderings (:mod:`heteroagg.plots_structure`) are
+re-exported here; Figs 3 and 7–10 and :func:`write_figures` (every figure the data allows, PNG
+and PDF) are defined here. Results are :class:`heteroagg.SimulationResult` objects, or a
+directory read with :func:`load_runs` (a sweep written by :func:`heteroagg.sweep.run_sweep` or a
+directory of result directories written by ``SimulationResult.write_parquet``).
+matplotlib is imported lazily (Agg backend when there is no display).
+"""
 
 from __future__ import annotations
 
@@ -108,4 +117,14 @@ def plot_pair_potentials(
     return ax
 
 
-__all__ = ["plot_pair_potentials"]
+
+
+# --------------------------------------------------------------------------- Figs 3, 7–10
+from heteroagg.plots_figures import *  # noqa: E402,F403
+from heteroagg.plots_figures import __all__ as _figures_all  # noqa: E402
+from heteroagg.plots_mc import *  # noqa: E402,F403
+from heteroagg.plots_mc import __all__ as _mc_all  # noqa: E402
+from heteroagg.plots_structure import *  # noqa: E402,F403
+from heteroagg.plots_structure import __all__ as _structure_all  # noqa: E402
+
+__all__ = ["plot_pair_potentials", *_mc_all, *_structure_all, *_figures_all]

@@ -41,8 +41,8 @@ impl Default for AnalysisOptions {
     }
 }
 
-/// Structure of one cluster. NaN marks an undefined value (no B particle, no ABA triple, or a
-/// φ_A method that was not requested).
+/// Structure of one cluster. NaN marks an undefined value (no B particle, no ABA triple, a
+/// φ_A method that was not requested, or no dart hit the cluster in any view).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClusterStructure {
     /// Number of primary particles P.
@@ -132,7 +132,9 @@ fn analyse_one(
         if !on {
             return Ok(f64::NAN);
         }
-        mean_phi(&counts_unchecked(
+        // A cluster that no dart hit (possible only with very few darts) gets NaN rather than
+        // failing the whole batch.
+        Ok(mean_phi(&counts_unchecked(
             pos,
             ty,
             radius,
@@ -142,6 +144,7 @@ fn analyse_one(
             opts.seed,
             cluster,
         ))
+        .unwrap_or(f64::NAN))
     };
     let n_b = ty.iter().filter(|&&t| t == TYPE_B).count();
     Ok(ClusterStructure {
