@@ -383,7 +383,11 @@ def _plot_binned(results: Any, column: str, ylabel: str, ax, bins, homo: bool):
             drawn += 1
     if drawn == 0:
         raise ValueError(f"results: no defined {column} values")
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+
     ax.set_xscale("log")
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("cluster size P")
     ax.set_ylabel(ylabel)
     ax.legend(fontsize=7)
