@@ -15,7 +15,8 @@ def run_cli(*args):
 def test_run_and_plot(tmp_path):
     out = tmp_path / "r1"
     p = run_cli("run", "--x-a", "0.85", "--n-particles", "100", "--seed", "1",
-                "--strain-end", "5e3", "--model", "ballistic", "--out", str(out))
+                "--strain-end", "5e3", "--model", "ballistic", "--out", str(out),
+                "--surface-orientations", "4", "--surface-darts", "500")
     assert p.returncode == 0, p.stderr
     assert "strain_end" in p.stdout
     res = ha.read_results(out)

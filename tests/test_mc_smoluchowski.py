@@ -88,7 +88,8 @@ def test_wrong_kernel_would_fail():
     strains = np.array([1e4])
     mean_ode, _ = smoluchowski(strains)
     cfg = ha.SimulationConfig(x_a=0.5, n_particles=400, volume_fraction=2 * PHI, zeta=ZETA,
-                              strain_end=1e4, encounter_model="ballistic", sample_every=1)
+                              strain_end=1e4, encounter_model="ballistic", sample_every=1,
+                              snapshot_every=10**9)
     r = ha.run_realizations(cfg, range(3), threads=2)
     p = np.mean([step_values(x.timeseries, "mean_size", strains)[0] for x in r])
     assert p > 1.5 * mean_ode[0]

@@ -19,7 +19,8 @@ def results():
     out = []
     for x_a in (0.5, 0.85):
         cfg = ha.SimulationConfig(x_a=x_a, n_particles=2000, strain_end=2e3,
-                                  encounter_model="ballistic")
+                                  encounter_model="ballistic", surface_orientations=2,
+                                  surface_darts=200)
         out += ha.run_realizations(cfg, range(4), threads=2)
     return out
 

@@ -12,7 +12,8 @@ import pytest
 from heteroagg import Simulation, SimulationConfig
 
 CFG = SimulationConfig(x_a=0.8, n_particles=120, seed=5, strain_end=8e3,
-                       encounter_model="ballistic", sample_every=5, snapshot_every=40)
+                       encounter_model="ballistic", sample_every=5, snapshot_every=40,
+                       surface_orientations=4, surface_darts=500)
 
 
 def drop_wall(df):
@@ -51,7 +52,9 @@ def test_tables_schema(result):
     rho = 1.2 * (cube_root[0] + cube_root[1])
     assert ((ev["offset_x"] ** 2 + ev["offset_y"] ** 2).sqrt() <= rho).all()
     cl = result.clusters
-    assert cl.columns == ["snapshot", "encounter", "id", "size", "n_a", "n_b", "r_outer", "r_g"]
+    assert cl.columns == ["snapshot", "encounter", "id", "size", "n_a", "n_b", "r_outer", "r_g",
+                          "n_c_minority", "theta_mean", "theta_std", "n_theta", "phi_a",
+                          "phi_a_accessible"]
     assert (cl["size"] >= 2).all() and (cl["encounter"] % 40 == 0).all()
     pt = result.particles
     assert pt.columns == ["snapshot", "id", "index", "type", "x", "y", "z"]

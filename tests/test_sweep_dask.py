@@ -15,7 +15,8 @@ distributed = pytest.importorskip("dask.distributed")
 def _runs():
     cfgs = [
         SimulationConfig(
-            x_a=x, n_particles=30, seed=s, strain_end=2e4, encounter_model="ballistic"
+            x_a=x, n_particles=30, seed=s, strain_end=2e4, encounter_model="ballistic",
+            surface_orientations=4, surface_darts=300,
         )
         for x in (0.5, 0.85)
         for s in (1, 2)

@@ -24,6 +24,8 @@ from heteroagg.sweep import (
 def tiny(x_a=0.5, seed=1, **kw):
     """A ballistic run of 30 primaries, ~100 encounters, a few ms."""
     kw.setdefault("strain_end", 2e4)
+    kw.setdefault("surface_orientations", 4)
+    kw.setdefault("surface_darts", 300)
     return SimulationConfig(
         x_a=x_a, n_particles=30, seed=seed, encounter_model="ballistic", **kw
     )

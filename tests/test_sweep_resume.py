@@ -23,6 +23,8 @@ from heteroagg.sweep import (
 def tiny(x_a=0.5, seed=1, **kw):
     kw.setdefault("strain_end", 2e4)
     kw.setdefault("n_particles", 30)
+    kw.setdefault("surface_orientations", 4)
+    kw.setdefault("surface_darts", 300)
     return SimulationConfig(x_a=x_a, seed=seed, encounter_model="ballistic", **kw)
 
 

@@ -61,6 +61,11 @@ def add_run_parser(sub) -> None:
     p.add_argument("--restructure-strain", type=float, default=10.0)
     p.add_argument("--max-encounter-strain", type=float, default=500.0)
     p.add_argument("--checkpoint-every", type=float, default=60.0, help="seconds")
+    p.add_argument("--surface-orientations", type=int, default=100,
+                   help="views per cluster of the φ_A dart method")
+    p.add_argument("--surface-darts", type=int, default=100_000, help="darts per view")
+    p.add_argument("--contact-gap", type=float, default=None,
+                   help="contact definition h ≤ gap, m (default: the model's)")
     p.add_argument("--shear-rate", type=float, default=None, help="1/s (default 10)")
     p.add_argument("--radius", type=float, default=None, help="m (default 500e-9)")
     p.add_argument("--out", type=Path, required=True, help="output directory")
@@ -96,6 +101,8 @@ def cmd_run(args: argparse.Namespace) -> int:
                 restructure_strain=args.restructure_strain,
                 max_encounter_strain=args.max_encounter_strain,
                 checkpoint_every=args.checkpoint_every,
+                surface_orientations=args.surface_orientations,
+                surface_darts=args.surface_darts, contact_gap=args.contact_gap,
             )
             params = _physical_params(args.shear_rate, args.radius)
             result = Simulation(cfg, params).run(progress=progress, checkpoint=ck)

@@ -363,17 +363,16 @@ def _plot_binned(results: Any, column: str, ylabel: str, ax, bins, homo: bool):
         _, ax = plt.subplots(figsize=(5.5, 4.0), layout="constrained")
     sets = [(hetero, None)] + ([(ref, "homoaggregation (Ψ = 0)")] if homo and ref else [])
     drawn = 0
-    for k, (rs, fixed) in enumerate(sets):
+    for rs, fixed in sets:
         if not rs:
             continue
         rows = _cluster_rows(rs)
         if rows.height == 0:
             continue
-        data = binned_structure(rows, column, bins)
         if fixed is not None:
-            data = binned_structure(rows, column, bins, by=())
-            groups = [((), data)]
+            groups = [((), binned_structure(rows, column, bins, by=()))]
         else:
+            data = binned_structure(rows, column, bins)
             groups = list(data.group_by(["x_a", "shear_rate"], maintain_order=True))
         for key, sub in groups:
             label = fixed or _group_label(*key)
