@@ -228,8 +228,8 @@ def _psi_label(m: Any) -> str:
 
 def plot_efficiency_maps(maps: Sequence, ax=None, title: str | None = None):
     """Paper Fig 3a/b: aggregation cross sections of several maps in one quadrant (x, y in
-    radii): the aggregated nodes of each map as filled squares of its colour (smaller for later
-    maps so overlapping sections stay visible), the Smoluchowski quarter circle dotted.
+    radii): the aggregated nodes of each map as open squares of its colour (nested: smaller for
+    maps of smaller η, so overlapping sections stay visible), the Smoluchowski quarter circle dotted.
     ``maps`` are :class:`heteroagg.efficiency.EfficiencyMap` objects. Returns the Axes."""
     plt = _pyplot()
     maps = list(maps)
@@ -239,10 +239,12 @@ def plot_efficiency_maps(maps: Sequence, ax=None, title: str | None = None):
         _, ax = plt.subplots(figsize=(4.6, 4.2), layout="constrained")
     order = sorted(maps, key=lambda m: -m.efficiency)
     side = max(float(m.side) for m in maps)
+    colors = _pyplot().rcParams["axes.prop_cycle"].by_key()["color"]
     for k, m in enumerate(order):
         t = m.table.filter(pl.col("outcome") == "aggregated")
-        size = 30.0 * (1.0 - 0.6 * k / max(len(order), 1))
-        ax.scatter(t["x"].to_numpy(), t["y"].to_numpy(), s=size, marker="s",
+        size = 70.0 * (1.0 - 0.8 * k / max(len(order), 1))
+        ax.scatter(t["x"].to_numpy(), t["y"].to_numpy(), s=size, marker="s", facecolor="none",
+                   edgecolor=colors[k % len(colors)], linewidths=1.2,
                    label=f"{_psi_label(m)}: η = {m.efficiency:.3f}")
     th = np.linspace(0, np.pi / 2, 200)
     ax.plot(2 * np.cos(th), 2 * np.sin(th), ":", color="k", label="Smoluchowski")
@@ -270,6 +272,7 @@ def plot_efficiency_curves(maps: Sequence, ax=None):
             x, y = zip(*pts, strict=True)
             ax.plot(x, y, mk, label=label)
     ax.axhline(1.0, color="0.7", lw=0.8)
+    ax.set_ylim(0.0, max(1.1, max((m.efficiency for m in maps), default=1.0) * 1.05))
     ax.set_xlabel("|Ψ| (mV)")
     ax.set_ylabel("aggregation efficiency η")
     ax.legend(fontsize=8)

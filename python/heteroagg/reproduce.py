@@ -64,7 +64,7 @@ QUICK = ReproduceSettings(
     snapshot_every=20,
     surface_orientations=20,
     surface_darts=4000,
-    map_grid=6,
+    map_grid=10,
     like_psis=(0.0, 0.001, 0.002, 0.003, 0.004),
     unlike_psis=(0.010, 0.040),
 )
