@@ -229,8 +229,8 @@ def _psi_label(m: Any) -> str:
 def plot_efficiency_maps(maps: Sequence, ax=None, title: str | None = None):
     """Paper Fig 3a/b: aggregation cross sections of several maps in one quadrant (x, y in
     radii): the aggregated nodes of each map as open squares of its colour (nested: smaller for
-    maps of smaller η, so overlapping sections stay visible), the Smoluchowski quarter circle dotted.
-    ``maps`` are :class:`heteroagg.efficiency.EfficiencyMap` objects. Returns the Axes."""
+    maps of smaller η, so overlapping sections stay visible), the Smoluchowski quarter circle
+    dotted. ``maps`` are :class:`heteroagg.efficiency.EfficiencyMap` objects. Returns the Axes."""
     plt = _pyplot()
     maps = list(maps)
     if not maps:
