@@ -27,8 +27,11 @@ def bench_mc(n_particles: int = 1000, strain_end: float = 1e4, repeats: int = 5,
     2 realizations on 1 and on 2 threads (after one warm-up run)."""
     from heteroagg.simulation import SimulationConfig, run_realizations
 
+    # Engine throughput: the snapshots keep a token dart analysis (its cost at real settings is
+    # in docs/figures.md).
     cfg = SimulationConfig(x_a=x_a, n_particles=n_particles, strain_end=strain_end,
-                           encounter_model="ballistic")
+                           encounter_model="ballistic", surface_orientations=1,
+                           surface_darts=100)
     run_realizations(cfg, [12345], threads=1)  # warm-up
     rates, events = [], []
     for seed in range(repeats):
@@ -90,6 +93,8 @@ def _sweep_configs(n_runs: int, n_particles: int, strain_end: float, snapshot_ev
             strain_end=strain_end,
             snapshot_every=snapshot_every,
             encounter_model="ballistic",
+            surface_orientations=1,
+            surface_darts=100,
         )
         for seed in range(1, n_runs + 1)
     ]

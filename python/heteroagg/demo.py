@@ -122,7 +122,10 @@ def run_demo(out: Path, grid: int = 20, n_particles: int = 60, strain_end: float
     plt.close(fig)
 
     # Figs 4–6: a short Monte Carlo run at x_A = 0.85.
-    cfg = ha.SimulationConfig(x_a=0.85, n_particles=n_particles, seed=1, strain_end=strain_end)
+    # Reduced dart settings for the snapshot φ_A (the paper's 100 × 10⁵ cost about a second per
+    # cluster; docs/figures.md).
+    cfg = ha.SimulationConfig(x_a=0.85, n_particles=n_particles, seed=1, strain_end=strain_end,
+                              surface_orientations=20, surface_darts=4000)
     t0 = time.perf_counter()
     res = ha.Simulation(cfg, phys).run(progress=True)
     dt = time.perf_counter() - t0
