@@ -321,7 +321,8 @@ def analyse_clusters(
     sorted by them, with P, n_A, n_B, R_outer, R_g, n_c_minority_mean (mean contacts per B),
     theta_mean / theta_std (θ_ABA in degrees, population std), n_theta (number of ABA triples),
     phi_a (paper's dart method) and phi_a_accessible (probe method), each φ only if named in
-    ``methods``. Undefined values (no B, no ABA triple, φ not requested) are null.
+    ``methods``. Undefined values (no B, no ABA triple, φ not requested, no dart hit the
+    cluster in any view) are null.
 
     Clusters run in parallel; the cluster of result row c uses the random streams (c << 32) | k
     (k the view), so the table is reproducible and independent of the thread count, and row 0

@@ -197,4 +197,26 @@ mod tests {
         assert!(out[1].theta_mean.is_nan());
         assert_eq!(out[1].r_outer, 1.0);
     }
+
+    /// A cluster that no dart hits (two spheres 100a apart: projected area ≈ 6e-4 of the dart
+    /// square, one dart) gets NaN instead of failing the batch; the other cluster is unaffected.
+    #[test]
+    fn missed_cluster_is_nan() {
+        let far = [[0.0, 0.0, 0.0], [100.0, 0.0, 0.0]];
+        let ab = [0u8, 1];
+        let lone = [[0.0, 0.0, 0.0]];
+        let a = [0u8];
+        let opts = AnalysisOptions {
+            darts: 1,
+            orientations: 1,
+            ..Default::default()
+        };
+        let out = analyse_clusters(&[(&far, &ab), (&lone, &a)], 1.0, &opts).unwrap();
+        assert!(out[0].phi_a.is_nan());
+        assert_eq!(out[0].p, 2);
+        assert!(
+            super::super::surface_composition(&far, &ab, 1.0, SurfaceMethod::Paper, 1, 1, 0)
+                .is_err()
+        );
+    }
 }
