@@ -15,7 +15,8 @@ def run_cli(*args):
 def test_run_and_plot(tmp_path):
     out = tmp_path / "r1"
     p = run_cli("run", "--x-a", "0.85", "--n-particles", "100", "--seed", "1",
-                "--strain-end", "5e3", "--model", "ballistic", "--out", str(out))
+                "--strain-end", "5e3", "--model", "ballistic", "--out", str(out),
+                "--surface-orientations", "4", "--surface-darts", "500")
     assert p.returncode == 0, p.stderr
     assert "strain_end" in p.stdout
     res = ha.read_results(out)
@@ -41,6 +42,7 @@ def test_run_and_plot(tmp_path):
 def test_run_errors(tmp_path):
     p = run_cli("run", "--x-a", "1.5", "--model", "ballistic", "--out", str(tmp_path / "x"))
     assert p.returncode == 2 and "x_a" in p.stderr
-    p = run_cli("run", "--x-a", "0.5", "--model", "sd-dem", "--out", str(tmp_path / "y"))
-    assert p.returncode == 2 and "sd-dem" in p.stderr
+    p = run_cli("run", "--x-a", "0.5", "--n-particles", "1", "--model", "sd-dem",
+                "--out", str(tmp_path / "y"))
+    assert p.returncode == 2 and "n_particles" in p.stderr
     assert cli.main(["plot", str(tmp_path / "nothing")]) == 2

@@ -35,8 +35,11 @@ def bench_mc(n_particles: int = 1000, strain_end: float = 1e4, repeats: int = 5,
     2 realizations on 1 and on 2 threads (after one warm-up run)."""
     from heteroagg.simulation import SimulationConfig, run_realizations
 
+    # Engine throughput: the snapshots keep a token dart analysis (its cost at real settings is
+    # in docs/figures.md).
     cfg = SimulationConfig(x_a=x_a, n_particles=n_particles, strain_end=strain_end,
-                           encounter_model="ballistic")
+                           encounter_model="ballistic", surface_orientations=1,
+                           surface_darts=100)
     run_realizations(cfg, [12345], threads=1)  # warm-up
     rates, events = [], []
     for seed in range(repeats):
@@ -98,6 +101,8 @@ def _sweep_configs(n_runs: int, n_particles: int, strain_end: float, snapshot_ev
             strain_end=strain_end,
             snapshot_every=snapshot_every,
             encounter_model="ballistic",
+            surface_orientations=1,
+            surface_darts=100,
         )
         for seed in range(1, n_runs + 1)
     ]
@@ -516,9 +521,51 @@ def add_efficiency_parser(sub) -> None:
     p.set_defaults(func=_cmd_efficiency)
 
 
+def bench_snapshots(n_particles: int = 200, strain_end: float = 2e4, orientations: int = 20,
+                    darts: int = 4000, repeats: int = 3) -> dict:
+    """Snapshot-analysis overhead of the MC engine (SPEC §7): wall time of a ballistic run with
+    snapshots every 100 encounters minus that of the same run without snapshots, per snapshot
+    (medians over ``repeats``), with the mean number and size of the snapshot clusters."""
+    from heteroagg.simulation import Simulation, SimulationConfig
+
+    def run(**kw):
+        cfg = SimulationConfig(x_a=0.5, n_particles=n_particles, seed=1, strain_end=strain_end,
+                               encounter_model="ballistic", **kw)
+        t0 = time.perf_counter()
+        r = Simulation(cfg).run()
+        return time.perf_counter() - t0, r
+
+    base = statistics.median(run(snapshot_every=10**12)[0] for _ in range(repeats))
+    walls, r = [], None
+    for _ in range(repeats):
+        w, r = run(surface_orientations=orientations, surface_darts=darts)
+        walls.append(w)
+    c = r.clusters
+    n_snap = max(c["snapshot"].n_unique(), 1)
+    wall = statistics.median(walls)
+    return {
+        "n_particles": n_particles, "strain_end": strain_end, "orientations": orientations,
+        "darts": darts, "snapshots": n_snap, "clusters_per_snapshot": c.height / n_snap,
+        "mean_cluster_size": float(c["size"].mean()) if c.height else 0.0,
+        "run_without_snapshots_s": base, "run_with_snapshots_s": wall,
+        "seconds_per_snapshot": (wall - base) / n_snap,
+    }
+
+
+def add_snapshots_parser(sub) -> None:
+    p = sub.add_parser("snapshots", help="snapshot structure-analysis overhead of the MC")
+    p.add_argument("--n-particles", type=int, default=200)
+    p.add_argument("--strain-end", type=float, default=2e4)
+    p.add_argument("--orientations", type=int, default=20)
+    p.add_argument("--darts", type=int, default=4000)
+    p.add_argument("--repeats", type=int, default=3)
+    p.set_defaults(func=lambda a: bench_snapshots(a.n_particles, a.strain_end, a.orientations,
+                                                  a.darts, a.repeats))
+
+
 #: Subcommand registrars; other benchmarks add theirs here.
 SUBCOMMANDS = [add_hydro_parser, add_mc_parser, add_sweep_parser, add_analysis_parser,
-               add_efficiency_parser]
+               add_efficiency_parser, add_snapshots_parser]
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -41,8 +41,8 @@ impl Default for AnalysisOptions {
     }
 }
 
-/// Structure of one cluster. NaN marks an undefined value (no B particle, no ABA triple, or a
-/// φ_A method that was not requested).
+/// Structure of one cluster. NaN marks an undefined value (no B particle, no ABA triple, a
+/// φ_A method that was not requested, or no dart hit the cluster in any view).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClusterStructure {
     /// Number of primary particles P.
@@ -132,7 +132,9 @@ fn analyse_one(
         if !on {
             return Ok(f64::NAN);
         }
-        mean_phi(&counts_unchecked(
+        // A cluster that no dart hit (possible only with very few darts) gets NaN rather than
+        // failing the whole batch.
+        Ok(mean_phi(&counts_unchecked(
             pos,
             ty,
             radius,
@@ -142,6 +144,7 @@ fn analyse_one(
             opts.seed,
             cluster,
         ))
+        .unwrap_or(f64::NAN))
     };
     let n_b = ty.iter().filter(|&&t| t == TYPE_B).count();
     Ok(ClusterStructure {
@@ -193,5 +196,27 @@ mod tests {
         assert_eq!(out[1].phi_a_accessible, 0.0);
         assert!(out[1].theta_mean.is_nan());
         assert_eq!(out[1].r_outer, 1.0);
+    }
+
+    /// A cluster that no dart hits (two spheres 100a apart: projected area ≈ 6e-4 of the dart
+    /// square, one dart) gets NaN instead of failing the batch; the other cluster is unaffected.
+    #[test]
+    fn missed_cluster_is_nan() {
+        let far = [[0.0, 0.0, 0.0], [100.0, 0.0, 0.0]];
+        let ab = [0u8, 1];
+        let lone = [[0.0, 0.0, 0.0]];
+        let a = [0u8];
+        let opts = AnalysisOptions {
+            darts: 1,
+            orientations: 1,
+            ..Default::default()
+        };
+        let out = analyse_clusters(&[(&far, &ab), (&lone, &a)], 1.0, &opts).unwrap();
+        assert!(out[0].phi_a.is_nan());
+        assert_eq!(out[0].p, 2);
+        assert!(
+            super::super::surface_composition(&far, &ab, 1.0, SurfaceMethod::Paper, 1, 1, 0)
+                .is_err()
+        );
     }
 }
