@@ -24,7 +24,7 @@ use faer::linalg::cholesky::llt;
 use faer::linalg::lu::partial_pivoting as plu;
 use faer::linalg::matmul::triangular::BlockStructure;
 use faer::linalg::triangular_solve as trsv;
-use faer::reborrow::ReborrowMut;
+use faer::reborrow::{IntoConst, ReborrowMut};
 use faer::{Accum, Mat, MatMut, Par};
 
 use super::far_field::{cross3, pair_mobility, sym_to_v5, v5_to_sym, SELF_A, SELF_C, SELF_M};
@@ -224,6 +224,18 @@ fn mirror_lower(mut a: MatMut<'_, f64>) {
     }
 }
 
+/// y += Σ_j b_j s_j over six columns s_j (all of length y.len()).
+#[inline]
+fn add_6col_combination(y: &mut [f64], s: &[&[f64]; 6], b: &[f64; 6]) {
+    let m = y.len();
+    let (s0, s1, s2) = (&s[0][..m], &s[1][..m], &s[2][..m]);
+    let (s3, s4, s5) = (&s[3][..m], &s[4][..m], &s[5][..m]);
+    for i in 0..m {
+        y[i] +=
+            b[0] * s0[i] + b[1] * s1[i] + b[2] * s2[i] + b[3] * s3[i] + b[4] * s4[i] + b[5] * s5[i];
+    }
+}
+
 /// 6×6 blocks (row sphere, block) of L_near + K, grouped by column sphere.
 type ColumnBlocks = Vec<Vec<(usize, [[f64; 6]; 6])>>;
 
@@ -414,21 +426,33 @@ impl Resistance {
         t
     }
 
-    /// G = I + Sc (L_near + K) (6N×6N), built column sphere by column sphere.
-    fn build_g(&self, stiffness: &[PairStiffness], all_pairs: bool) -> Mat<f64> {
+    /// G = I + Sc (L_near + K) (6N×6N, column-major buffer), built column sphere by column
+    /// sphere: the 6×6 blocks of L + K in block column q are summed per row sphere p first, then
+    /// G[:, q] += Sc[:, p] · B_pq by a hand-written 6-column kernel.
+    fn build_g(&self, stiffness: &[PairStiffness], all_pairs: bool) -> Vec<f64> {
         let n = self.n;
         let n6 = 6 * n;
         let mut cols: ColumnBlocks = vec![Vec::new(); n];
+        let mut diag = vec![[[0.0; 6]; 6]; n];
         for lp in &self.lub {
             if !(lp.near || all_pairs) {
                 continue;
             }
             for (bi, &rs) in [lp.p, lp.q].iter().enumerate() {
                 for (bj, &cs) in [lp.p, lp.q].iter().enumerate() {
-                    let blk = std::array::from_fn(|i| {
-                        std::array::from_fn(|j| lp.fu[6 * bi + i][6 * bj + j])
-                    });
-                    cols[cs].push((rs, blk));
+                    if rs == cs {
+                        let d = &mut diag[cs];
+                        for i in 0..6 {
+                            for j in 0..6 {
+                                d[i][j] += lp.fu[6 * bi + i][6 * bj + j];
+                            }
+                        }
+                    } else {
+                        let blk = std::array::from_fn(|i| {
+                            std::array::from_fn(|j| lp.fu[6 * bi + i][6 * bj + j])
+                        });
+                        cols[cs].push((rs, blk));
+                    }
                 }
             }
         }
@@ -445,34 +469,53 @@ impl Resistance {
                         blk[i][j] = sign * st.k[i][j];
                     }
                 }
-                cols[cs].push((rs, blk));
+                if rs == cs {
+                    for i in 0..3 {
+                        for j in 0..3 {
+                            diag[cs][i][j] += blk[i][j];
+                        }
+                    }
+                } else {
+                    cols[cs].push((rs, blk));
+                }
             }
         }
-        let mut g = Mat::<f64>::zeros(n6, n6);
-        let fill = |q: usize, mut gq: MatMut<'_, f64>| {
+        for (q, col) in cols.iter_mut().enumerate() {
+            col.push((q, diag[q]));
+            col.sort_by_key(|&(p, _)| p);
+            col.dedup_by(|b, a| {
+                if a.0 == b.0 {
+                    for i in 0..6 {
+                        for j in 0..6 {
+                            a.1[i][j] += b.1[i][j];
+                        }
+                    }
+                    true
+                } else {
+                    false
+                }
+            });
+        }
+        let mut g = vec![0.0; n6 * n6];
+        let fill = |q: usize, gq: &mut [f64]| {
             for c in 0..6 {
-                gq[(6 * q + c, c)] += 1.0;
+                gq[c * n6 + 6 * q + c] = 1.0;
             }
             for (p, blk) in &cols[q] {
-                let b = faer::MatRef::from_row_major_array(blk);
-                faer::linalg::matmul::matmul(
-                    gq.rb_mut(),
-                    Accum::Add,
-                    self.sc.as_ref().submatrix(0, 6 * p, n6, 6),
-                    b,
-                    1.0,
-                    Par::Seq,
-                );
+                let s: [&[f64]; 6] = std::array::from_fn(|j| self.sc.col_as_slice(6 * p + j));
+                for (c, gc) in gq.chunks_exact_mut(n6).enumerate() {
+                    let b: [f64; 6] = std::array::from_fn(|j| blk[j][c]);
+                    add_6col_combination(gc, &s, &b);
+                }
             }
         };
         if matches!(self.par, Par::Seq) {
-            for q in 0..n {
-                fill(q, g.as_mut().submatrix_mut(0, 6 * q, n6, 6));
+            for (q, gq) in g.chunks_exact_mut(6 * n6).enumerate() {
+                fill(q, gq);
             }
         } else {
             use rayon::prelude::*;
-            g.as_mut()
-                .par_col_chunks_mut(6)
+            g.par_chunks_exact_mut(6 * n6)
                 .enumerate()
                 .for_each(|(q, gq)| fill(q, gq));
         }
@@ -534,7 +577,8 @@ impl Resistance {
         }
         let has_far = self.lub.iter().any(|lp| !lp.near);
         for all_pairs in [false, true] {
-            let mut g = self.build_g(stiffness, all_pairs);
+            let mut gbuf = self.build_g(stiffness, all_pairs);
+            let mut g = MatMut::from_column_major_slice_mut(&mut gbuf, n6, n6);
             let mut perm = vec![0usize; n6];
             let mut perm_inv = vec![0usize; n6];
             let mut mem = MemBuffer::new(
@@ -543,17 +587,18 @@ impl Resistance {
             );
             let stack = MemStack::new(&mut mem);
             let (_, p) = plu::factor::lu_in_place(
-                g.as_mut(),
+                g.rb_mut(),
                 &mut perm,
                 &mut perm_inv,
                 par,
                 stack,
                 Default::default(),
             );
+            let g = g.into_const();
             let lu_solve = |rhs: &mut Mat<f64>, stack: &mut MemStack| {
                 plu::solve::solve_in_place_with_conj(
-                    g.as_ref(),
-                    g.as_ref(),
+                    g,
+                    g,
                     p,
                     faer::Conj::No,
                     rhs.as_mut(),
