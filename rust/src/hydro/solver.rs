@@ -25,7 +25,7 @@ use faer::linalg::lu::partial_pivoting as plu;
 use faer::linalg::matmul::triangular::BlockStructure;
 use faer::linalg::triangular_solve as trsv;
 use faer::reborrow::{IntoConst, ReborrowMut};
-use faer::{Accum, Mat, MatMut, Par};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 
 use super::far_field::{cross3, pair_mobility, sym_to_v5, v5_to_sym, SELF_A, SELF_C, SELF_M};
 use super::lubrication::{
@@ -91,17 +91,87 @@ struct LubPair {
     near: bool,
 }
 
+/// Column-major dense matrix whose storage is taken from, and on drop returned to, a small
+/// per-thread pool, so that repeated assemblies (one per DEM step) reuse already-mapped memory.
+struct PooledMat {
+    data: Vec<f64>,
+    nrows: usize,
+    ncols: usize,
+}
+
+/// Largest total number of f64 kept in one thread's pool (64 MiB).
+const POOL_MAX_ELEMS: usize = 8 << 20;
+
+thread_local! {
+    static POOL: std::cell::RefCell<Vec<Vec<f64>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+impl PooledMat {
+    /// nrows × ncols zeros.
+    fn zeros(nrows: usize, ncols: usize) -> Self {
+        let len = nrows * ncols;
+        let reused = POOL.with(|pool| {
+            let mut pool = pool.borrow_mut();
+            let best = (0..pool.len())
+                .filter(|&i| pool[i].capacity() >= len)
+                .min_by_key(|&i| pool[i].capacity());
+            best.map(|i| pool.swap_remove(i))
+        });
+        let data = match reused {
+            Some(mut v) => {
+                v.clear();
+                v.resize(len, 0.0);
+                v
+            }
+            None => vec![0.0; len],
+        };
+        Self { data, nrows, ncols }
+    }
+
+    fn as_ref(&self) -> MatRef<'_, f64> {
+        MatRef::from_column_major_slice(&self.data, self.nrows, self.ncols)
+    }
+
+    fn as_mut(&mut self) -> MatMut<'_, f64> {
+        MatMut::from_column_major_slice_mut(&mut self.data, self.nrows, self.ncols)
+    }
+
+    fn col_as_slice(&self, j: usize) -> &[f64] {
+        &self.data[j * self.nrows..(j + 1) * self.nrows]
+    }
+}
+
+impl Drop for PooledMat {
+    fn drop(&mut self) {
+        let v = std::mem::take(&mut self.data);
+        if v.capacity() == 0 || v.capacity() > POOL_MAX_ELEMS {
+            return;
+        }
+        let _ = POOL.try_with(|pool| {
+            let mut pool = pool.borrow_mut();
+            pool.push(v);
+            // evict the smallest buffers beyond the budget
+            pool.sort_by_key(|b| std::cmp::Reverse(b.capacity()));
+            let mut total = 0;
+            pool.retain(|b| {
+                total += b.capacity();
+                total <= POOL_MAX_ELEMS
+            });
+        });
+    }
+}
+
 /// Grand resistance of one configuration (only the parts the solve needs).
 pub struct Resistance {
     n: usize,
     par: Par,
     positions: Vec<[f64; 3]>,
     /// Cholesky factor L₁₁ of M_ss (5N, lower).
-    l11: Mat<f64>,
+    l11: PooledMat,
     /// X = L₁₁⁻¹ M_su (5N×6N); M_us M_ss⁻¹ = Xᵀ L₁₁⁻¹.
-    x: Mat<f64>,
+    x: PooledMat,
     /// Schur complement Sc = M_uu − XᵀX = ((M∞⁻¹)_FU)⁻¹ (6N, full symmetric).
-    sc: Mat<f64>,
+    sc: PooledMat,
     lub: Vec<LubPair>,
 }
 
@@ -290,9 +360,9 @@ impl Resistance {
         };
 
         let (n5, n6) = (5 * n, 6 * n);
-        let mut sc = Mat::<f64>::zeros(n6, n6);
-        let mut x = Mat::<f64>::zeros(n5, n6);
-        let mut l11 = Mat::<f64>::zeros(n5, n5);
+        let mut sc = PooledMat::zeros(n6, n6);
+        let mut x = PooledMat::zeros(n5, n6);
+        let mut l11 = PooledMat::zeros(n5, n5);
         assemble_mobility(
             positions,
             opts.parallel,
@@ -358,7 +428,7 @@ impl Resistance {
     /// Diagnostic: the solver itself never forms it (O(N³) extra).
     pub fn r_fu_dense(&self) -> Mat<f64> {
         let n6 = 6 * self.n;
-        let mut chol = self.sc.clone();
+        let mut chol = self.sc.as_ref().to_owned();
         let mut mem = MemBuffer::new(
             llt::factor::cholesky_in_place_scratch::<f64>(n6, self.par, Default::default())
                 .or(llt::inverse::inverse_scratch::<f64>(n6, self.par)),
@@ -429,7 +499,7 @@ impl Resistance {
     /// G = I + Sc (L_near + K) (6N×6N, column-major buffer), built column sphere by column
     /// sphere: the 6×6 blocks of L + K in block column q are summed per row sphere p first, then
     /// G[:, q] += Sc[:, p] · B_pq by a hand-written 6-column kernel.
-    fn build_g(&self, stiffness: &[PairStiffness], all_pairs: bool) -> Vec<f64> {
+    fn build_g(&self, stiffness: &[PairStiffness], all_pairs: bool) -> PooledMat {
         let n = self.n;
         let n6 = 6 * n;
         let mut cols: ColumnBlocks = vec![Vec::new(); n];
@@ -496,7 +566,7 @@ impl Resistance {
                 }
             });
         }
-        let mut g = vec![0.0; n6 * n6];
+        let mut g = PooledMat::zeros(n6, n6);
         let fill = |q: usize, gq: &mut [f64]| {
             for c in 0..6 {
                 gq[c * n6 + 6 * q + c] = 1.0;
@@ -510,12 +580,13 @@ impl Resistance {
             }
         };
         if matches!(self.par, Par::Seq) {
-            for (q, gq) in g.chunks_exact_mut(6 * n6).enumerate() {
+            for (q, gq) in g.data.chunks_exact_mut(6 * n6).enumerate() {
                 fill(q, gq);
             }
         } else {
             use rayon::prelude::*;
-            g.par_chunks_exact_mut(6 * n6)
+            g.data
+                .par_chunks_exact_mut(6 * n6)
                 .enumerate()
                 .for_each(|(q, gq)| fill(q, gq));
         }
@@ -578,7 +649,7 @@ impl Resistance {
         let has_far = self.lub.iter().any(|lp| !lp.near);
         for all_pairs in [false, true] {
             let mut gbuf = self.build_g(stiffness, all_pairs);
-            let mut g = MatMut::from_column_major_slice_mut(&mut gbuf, n6, n6);
+            let mut g = gbuf.as_mut();
             let mut perm = vec![0usize; n6];
             let mut perm_inv = vec![0usize; n6];
             let mut mem = MemBuffer::new(
