@@ -260,14 +260,42 @@ fn assemble_mobility(
             .enumerate()
             .for_each(|(beta, ((a, b), c))| fill_column_sphere(positions, beta, a, b, c));
     } else {
+        // Each unordered pair once: the blocks at r and −r are related exactly by
+        // G̃(−r) = −G̃(r), H̃(−r) = H̃(r) (odd/even in the unit vector), so column sphere α of
+        // M_su at rows β < α is filled from the same evaluation.
         for beta in 0..n {
-            fill_column_sphere(
-                positions,
-                beta,
-                muu.rb_mut().submatrix_mut(0, 6 * beta, 6 * n, 6),
-                msu.rb_mut().submatrix_mut(0, 6 * beta, 5 * n, 6),
-                mss.rb_mut().submatrix_mut(0, 5 * beta, 5 * n, 5),
-            );
+            for k in 0..3 {
+                muu[(6 * beta + k, 6 * beta + k)] = SELF_A;
+                muu[(6 * beta + 3 + k, 6 * beta + 3 + k)] = SELF_C;
+            }
+            for b in 0..5 {
+                mss[(5 * beta + b, 5 * beta + b)] = SELF_M;
+            }
+            for alpha in beta + 1..n {
+                let r = std::array::from_fn(|k| positions[alpha][k] - positions[beta][k]);
+                let pm = pair_mobility(r);
+                for i in 0..3 {
+                    for b in 0..5 {
+                        msu[(5 * alpha + b, 6 * beta + i)] = -pm.gt[i][b];
+                        msu[(5 * alpha + b, 6 * beta + 3 + i)] = pm.ht[i][b];
+                        msu[(5 * beta + b, 6 * alpha + i)] = pm.gt[i][b];
+                        msu[(5 * beta + b, 6 * alpha + 3 + i)] = pm.ht[i][b];
+                    }
+                }
+                for j in 0..3 {
+                    for i in 0..3 {
+                        muu[(6 * alpha + i, 6 * beta + j)] = pm.a[i][j];
+                        muu[(6 * alpha + i, 6 * beta + 3 + j)] = pm.bt[i][j];
+                        muu[(6 * alpha + 3 + i, 6 * beta + j)] = pm.bt[i][j];
+                        muu[(6 * alpha + 3 + i, 6 * beta + 3 + j)] = pm.c[i][j];
+                    }
+                }
+                for c in 0..5 {
+                    for b in 0..5 {
+                        mss[(5 * alpha + b, 5 * beta + c)] = pm.m[b][c];
+                    }
+                }
+            }
         }
     }
 }
@@ -303,6 +331,17 @@ fn add_6col_combination(y: &mut [f64], s: &[&[f64]; 6], b: &[f64; 6]) {
     for i in 0..m {
         y[i] +=
             b[0] * s0[i] + b[1] * s1[i] + b[2] * s2[i] + b[3] * s3[i] + b[4] * s4[i] + b[5] * s5[i];
+    }
+}
+
+/// y += L_pair · v for one pair (12×12 (F,T) ← (U,Ω) block).
+#[inline]
+fn lub_pair_apply(lp: &LubPair, v: &[f64], y: &mut [f64]) {
+    let (op, oq) = (6 * lp.p, 6 * lp.q);
+    let xv: [f64; 12] = std::array::from_fn(|k| if k < 6 { v[op + k] } else { v[oq + k - 6] });
+    for (i, row) in lp.fu.iter().enumerate() {
+        let acc = row.iter().zip(xv.iter()).map(|(a, b)| a * b).sum::<f64>();
+        y[if i < 6 { op + i } else { oq + i - 6 }] += acc;
     }
 }
 
@@ -476,16 +515,13 @@ impl Resistance {
     }
 
     /// y += L·v over the selected pairs (near or far).
+    #[cfg(test)]
     fn lub_apply(&self, v: &[f64], y: &mut [f64], near: Option<bool>) {
         for lp in &self.lub {
             if near.is_some_and(|nr| nr != lp.near) {
                 continue;
             }
-            let xv: [f64; 12] = std::array::from_fn(|k| v[pair_to_global(lp.p, lp.q, k).1]);
-            for (i, row) in lp.fu.iter().enumerate() {
-                y[pair_to_global(lp.p, lp.q, i).1] +=
-                    row.iter().zip(xv.iter()).map(|(a, b)| a * b).sum::<f64>();
-            }
+            lub_pair_apply(lp, v, y);
         }
     }
 
@@ -683,16 +719,19 @@ impl Resistance {
             if !converged {
                 // GMRES on T V = V + G⁻¹ Sc L_far V = G⁻¹ c0 (real spectrum near 1), started
                 // from V₀ = G⁻¹ c0.
-                let apply_t = |x: &[f64], stack: &mut MemStack| -> Vec<f64> {
-                    let mut y = vec![0.0; n6];
-                    self.lub_apply(x, &mut y, Some(false));
-                    let ym = Mat::<f64>::from_fn(n6, 1, |i, _| y[i]);
+                let far: Vec<&LubPair> = self.lub.iter().filter(|lp| !lp.near).collect();
+                let mut y = vec![0.0; n6];
+                let mut apply_t = |x: &[f64], stack: &mut MemStack| -> Vec<f64> {
+                    y.fill(0.0);
+                    for lp in &far {
+                        lub_pair_apply(lp, x, &mut y);
+                    }
                     let mut z = Mat::<f64>::zeros(n6, 1);
                     faer::linalg::matmul::matmul(
                         z.as_mut(),
                         Accum::Replace,
                         self.sc.as_ref(),
-                        ym.as_ref(),
+                        MatRef::from_column_major_slice(&y, n6, 1),
                         1.0,
                         par,
                     );
