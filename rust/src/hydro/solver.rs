@@ -76,6 +76,8 @@ pub const NEAR_SEPARATION: f64 = 2.5;
 /// far below the 1e-4 accuracy of the method, and checked against the direct solve in tests.
 pub const REFINE_TOL: f64 = 1e-11;
 const REFINE_MAX_ITER: usize = 60;
+/// Smallest system size (6N) for which single-vector products and solves use threads.
+const VECTOR_PAR_MIN: usize = 1800;
 /// Iterations used by the last far-pair refinement (diagnostics).
 static LAST_REFINE_ITERS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
@@ -702,6 +704,9 @@ impl Resistance {
                 Default::default(),
             );
             let g = g.into_const();
+            // Single-vector triangular solves and matvecs are memory-bound: threads pay only
+            // for large systems.
+            let vec_par = if n6 >= VECTOR_PAR_MIN { par } else { Par::Seq };
             let lu_solve = |rhs: &mut Mat<f64>, stack: &mut MemStack| {
                 plu::solve::solve_in_place_with_conj(
                     g,
@@ -709,7 +714,7 @@ impl Resistance {
                     p,
                     faer::Conj::No,
                     rhs.as_mut(),
-                    par,
+                    vec_par,
                     stack,
                 );
             };
@@ -733,7 +738,7 @@ impl Resistance {
                         self.sc.as_ref(),
                         MatRef::from_column_major_slice(&y, n6, 1),
                         1.0,
-                        par,
+                        vec_par,
                     );
                     lu_solve(&mut z, stack);
                     (0..n6).map(|i| x[i] + z[(i, 0)]).collect()
