@@ -315,11 +315,17 @@ fn pair_to_global(p: usize, q: usize, k: usize) -> (bool, usize) {
     }
 }
 
+/// Copy the strict lower triangle onto the upper one, in 32×32 tiles (cache-friendly reads).
 fn mirror_lower(mut a: MatMut<'_, f64>) {
+    const TILE: usize = 32;
     let n = a.nrows();
-    for j in 0..n {
-        for i in 0..j {
-            a[(i, j)] = a[(j, i)];
+    for j0 in (0..n).step_by(TILE) {
+        for i0 in (0..=j0).step_by(TILE) {
+            for j in j0..(j0 + TILE).min(n) {
+                for i in i0..(i0 + TILE).min(j) {
+                    a[(i, j)] = a[(j, i)];
+                }
+            }
         }
     }
 }
@@ -1836,6 +1842,25 @@ mod tests {
 #[cfg(test)]
 mod profile {
     use super::*;
+    #[test]
+    fn mirror_lower_copies_every_strict_lower_entry() {
+        for n in [1, 31, 32, 33, 70] {
+            let mut a = Mat::<f64>::from_fn(n, n, |i, j| {
+                if i >= j {
+                    (i * 1000 + j) as f64
+                } else {
+                    f64::NAN
+                }
+            });
+            mirror_lower(a.as_mut());
+            for i in 0..n {
+                for j in 0..n {
+                    assert_eq!(a[(i, j)], (i.max(j) * 1000 + i.min(j)) as f64);
+                }
+            }
+        }
+    }
+
     #[test]
     #[ignore]
     fn profile_parts() {
