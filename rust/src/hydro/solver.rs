@@ -24,8 +24,8 @@ use faer::linalg::cholesky::llt;
 use faer::linalg::lu::partial_pivoting as plu;
 use faer::linalg::matmul::triangular::BlockStructure;
 use faer::linalg::triangular_solve as trsv;
-use faer::reborrow::ReborrowMut;
-use faer::{Accum, Mat, MatMut, Par};
+use faer::reborrow::{IntoConst, ReborrowMut};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 
 use super::far_field::{cross3, pair_mobility, sym_to_v5, v5_to_sym, SELF_A, SELF_C, SELF_M};
 use super::lubrication::{
@@ -76,6 +76,8 @@ pub const NEAR_SEPARATION: f64 = 2.5;
 /// far below the 1e-4 accuracy of the method, and checked against the direct solve in tests.
 pub const REFINE_TOL: f64 = 1e-11;
 const REFINE_MAX_ITER: usize = 60;
+/// Smallest system size (6N) for which single-vector products and solves use threads.
+const VECTOR_PAR_MIN: usize = 1800;
 /// Iterations used by the last far-pair refinement (diagnostics).
 static LAST_REFINE_ITERS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
@@ -91,17 +93,87 @@ struct LubPair {
     near: bool,
 }
 
+/// Column-major dense matrix whose storage is taken from, and on drop returned to, a small
+/// per-thread pool, so that repeated assemblies (one per DEM step) reuse already-mapped memory.
+struct PooledMat {
+    data: Vec<f64>,
+    nrows: usize,
+    ncols: usize,
+}
+
+/// Largest total number of f64 kept in one thread's pool (64 MiB).
+const POOL_MAX_ELEMS: usize = 8 << 20;
+
+thread_local! {
+    static POOL: std::cell::RefCell<Vec<Vec<f64>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+impl PooledMat {
+    /// nrows × ncols zeros.
+    fn zeros(nrows: usize, ncols: usize) -> Self {
+        let len = nrows * ncols;
+        let reused = POOL.with(|pool| {
+            let mut pool = pool.borrow_mut();
+            let best = (0..pool.len())
+                .filter(|&i| pool[i].capacity() >= len)
+                .min_by_key(|&i| pool[i].capacity());
+            best.map(|i| pool.swap_remove(i))
+        });
+        let data = match reused {
+            Some(mut v) => {
+                v.clear();
+                v.resize(len, 0.0);
+                v
+            }
+            None => vec![0.0; len],
+        };
+        Self { data, nrows, ncols }
+    }
+
+    fn as_ref(&self) -> MatRef<'_, f64> {
+        MatRef::from_column_major_slice(&self.data, self.nrows, self.ncols)
+    }
+
+    fn as_mut(&mut self) -> MatMut<'_, f64> {
+        MatMut::from_column_major_slice_mut(&mut self.data, self.nrows, self.ncols)
+    }
+
+    fn col_as_slice(&self, j: usize) -> &[f64] {
+        &self.data[j * self.nrows..(j + 1) * self.nrows]
+    }
+}
+
+impl Drop for PooledMat {
+    fn drop(&mut self) {
+        let v = std::mem::take(&mut self.data);
+        if v.capacity() == 0 || v.capacity() > POOL_MAX_ELEMS {
+            return;
+        }
+        let _ = POOL.try_with(|pool| {
+            let mut pool = pool.borrow_mut();
+            pool.push(v);
+            // evict the smallest buffers beyond the budget
+            pool.sort_by_key(|b| std::cmp::Reverse(b.capacity()));
+            let mut total = 0;
+            pool.retain(|b| {
+                total += b.capacity();
+                total <= POOL_MAX_ELEMS
+            });
+        });
+    }
+}
+
 /// Grand resistance of one configuration (only the parts the solve needs).
 pub struct Resistance {
     n: usize,
     par: Par,
     positions: Vec<[f64; 3]>,
     /// Cholesky factor L₁₁ of M_ss (5N, lower).
-    l11: Mat<f64>,
+    l11: PooledMat,
     /// X = L₁₁⁻¹ M_su (5N×6N); M_us M_ss⁻¹ = Xᵀ L₁₁⁻¹.
-    x: Mat<f64>,
+    x: PooledMat,
     /// Schur complement Sc = M_uu − XᵀX = ((M∞⁻¹)_FU)⁻¹ (6N, full symmetric).
-    sc: Mat<f64>,
+    sc: PooledMat,
     lub: Vec<LubPair>,
 }
 
@@ -190,14 +262,42 @@ fn assemble_mobility(
             .enumerate()
             .for_each(|(beta, ((a, b), c))| fill_column_sphere(positions, beta, a, b, c));
     } else {
+        // Each unordered pair once: the blocks at r and −r are related exactly by
+        // G̃(−r) = −G̃(r), H̃(−r) = H̃(r) (odd/even in the unit vector), so column sphere α of
+        // M_su at rows β < α is filled from the same evaluation.
         for beta in 0..n {
-            fill_column_sphere(
-                positions,
-                beta,
-                muu.rb_mut().submatrix_mut(0, 6 * beta, 6 * n, 6),
-                msu.rb_mut().submatrix_mut(0, 6 * beta, 5 * n, 6),
-                mss.rb_mut().submatrix_mut(0, 5 * beta, 5 * n, 5),
-            );
+            for k in 0..3 {
+                muu[(6 * beta + k, 6 * beta + k)] = SELF_A;
+                muu[(6 * beta + 3 + k, 6 * beta + 3 + k)] = SELF_C;
+            }
+            for b in 0..5 {
+                mss[(5 * beta + b, 5 * beta + b)] = SELF_M;
+            }
+            for alpha in beta + 1..n {
+                let r = std::array::from_fn(|k| positions[alpha][k] - positions[beta][k]);
+                let pm = pair_mobility(r);
+                for i in 0..3 {
+                    for b in 0..5 {
+                        msu[(5 * alpha + b, 6 * beta + i)] = -pm.gt[i][b];
+                        msu[(5 * alpha + b, 6 * beta + 3 + i)] = pm.ht[i][b];
+                        msu[(5 * beta + b, 6 * alpha + i)] = pm.gt[i][b];
+                        msu[(5 * beta + b, 6 * alpha + 3 + i)] = pm.ht[i][b];
+                    }
+                }
+                for j in 0..3 {
+                    for i in 0..3 {
+                        muu[(6 * alpha + i, 6 * beta + j)] = pm.a[i][j];
+                        muu[(6 * alpha + i, 6 * beta + 3 + j)] = pm.bt[i][j];
+                        muu[(6 * alpha + 3 + i, 6 * beta + j)] = pm.bt[i][j];
+                        muu[(6 * alpha + 3 + i, 6 * beta + 3 + j)] = pm.c[i][j];
+                    }
+                }
+                for c in 0..5 {
+                    for b in 0..5 {
+                        mss[(5 * alpha + b, 5 * beta + c)] = pm.m[b][c];
+                    }
+                }
+            }
         }
     }
 }
@@ -215,12 +315,41 @@ fn pair_to_global(p: usize, q: usize, k: usize) -> (bool, usize) {
     }
 }
 
+/// Copy the strict lower triangle onto the upper one, in 32×32 tiles (cache-friendly reads).
 fn mirror_lower(mut a: MatMut<'_, f64>) {
+    const TILE: usize = 32;
     let n = a.nrows();
-    for j in 0..n {
-        for i in 0..j {
-            a[(i, j)] = a[(j, i)];
+    for j0 in (0..n).step_by(TILE) {
+        for i0 in (0..=j0).step_by(TILE) {
+            for j in j0..(j0 + TILE).min(n) {
+                for i in i0..(i0 + TILE).min(j) {
+                    a[(i, j)] = a[(j, i)];
+                }
+            }
         }
+    }
+}
+
+/// y += Σ_j b_j s_j over six columns s_j (all of length y.len()).
+#[inline]
+fn add_6col_combination(y: &mut [f64], s: &[&[f64]; 6], b: &[f64; 6]) {
+    let m = y.len();
+    let (s0, s1, s2) = (&s[0][..m], &s[1][..m], &s[2][..m]);
+    let (s3, s4, s5) = (&s[3][..m], &s[4][..m], &s[5][..m]);
+    for i in 0..m {
+        y[i] +=
+            b[0] * s0[i] + b[1] * s1[i] + b[2] * s2[i] + b[3] * s3[i] + b[4] * s4[i] + b[5] * s5[i];
+    }
+}
+
+/// y += L_pair · v for one pair (12×12 (F,T) ← (U,Ω) block).
+#[inline]
+fn lub_pair_apply(lp: &LubPair, v: &[f64], y: &mut [f64]) {
+    let (op, oq) = (6 * lp.p, 6 * lp.q);
+    let xv: [f64; 12] = std::array::from_fn(|k| if k < 6 { v[op + k] } else { v[oq + k - 6] });
+    for (i, row) in lp.fu.iter().enumerate() {
+        let acc = row.iter().zip(xv.iter()).map(|(a, b)| a * b).sum::<f64>();
+        y[if i < 6 { op + i } else { oq + i - 6 }] += acc;
     }
 }
 
@@ -278,9 +407,9 @@ impl Resistance {
         };
 
         let (n5, n6) = (5 * n, 6 * n);
-        let mut sc = Mat::<f64>::zeros(n6, n6);
-        let mut x = Mat::<f64>::zeros(n5, n6);
-        let mut l11 = Mat::<f64>::zeros(n5, n5);
+        let mut sc = PooledMat::zeros(n6, n6);
+        let mut x = PooledMat::zeros(n5, n6);
+        let mut l11 = PooledMat::zeros(n5, n5);
         assemble_mobility(
             positions,
             opts.parallel,
@@ -346,7 +475,7 @@ impl Resistance {
     /// Diagnostic: the solver itself never forms it (O(N³) extra).
     pub fn r_fu_dense(&self) -> Mat<f64> {
         let n6 = 6 * self.n;
-        let mut chol = self.sc.clone();
+        let mut chol = self.sc.as_ref().to_owned();
         let mut mem = MemBuffer::new(
             llt::factor::cholesky_in_place_scratch::<f64>(n6, self.par, Default::default())
                 .or(llt::inverse::inverse_scratch::<f64>(n6, self.par)),
@@ -394,16 +523,13 @@ impl Resistance {
     }
 
     /// y += L·v over the selected pairs (near or far).
+    #[cfg(test)]
     fn lub_apply(&self, v: &[f64], y: &mut [f64], near: Option<bool>) {
         for lp in &self.lub {
             if near.is_some_and(|nr| nr != lp.near) {
                 continue;
             }
-            let xv: [f64; 12] = std::array::from_fn(|k| v[pair_to_global(lp.p, lp.q, k).1]);
-            for (i, row) in lp.fu.iter().enumerate() {
-                y[pair_to_global(lp.p, lp.q, i).1] +=
-                    row.iter().zip(xv.iter()).map(|(a, b)| a * b).sum::<f64>();
-            }
+            lub_pair_apply(lp, v, y);
         }
     }
 
@@ -414,21 +540,33 @@ impl Resistance {
         t
     }
 
-    /// G = I + Sc (L_near + K) (6N×6N), built column sphere by column sphere.
-    fn build_g(&self, stiffness: &[PairStiffness], all_pairs: bool) -> Mat<f64> {
+    /// G = I + Sc (L_near + K) (6N×6N, column-major buffer), built column sphere by column
+    /// sphere: the 6×6 blocks of L + K in block column q are summed per row sphere p first, then
+    /// G[:, q] += Sc[:, p] · B_pq by a hand-written 6-column kernel.
+    fn build_g(&self, stiffness: &[PairStiffness], all_pairs: bool) -> PooledMat {
         let n = self.n;
         let n6 = 6 * n;
         let mut cols: ColumnBlocks = vec![Vec::new(); n];
+        let mut diag = vec![[[0.0; 6]; 6]; n];
         for lp in &self.lub {
             if !(lp.near || all_pairs) {
                 continue;
             }
             for (bi, &rs) in [lp.p, lp.q].iter().enumerate() {
                 for (bj, &cs) in [lp.p, lp.q].iter().enumerate() {
-                    let blk = std::array::from_fn(|i| {
-                        std::array::from_fn(|j| lp.fu[6 * bi + i][6 * bj + j])
-                    });
-                    cols[cs].push((rs, blk));
+                    if rs == cs {
+                        let d = &mut diag[cs];
+                        for i in 0..6 {
+                            for j in 0..6 {
+                                d[i][j] += lp.fu[6 * bi + i][6 * bj + j];
+                            }
+                        }
+                    } else {
+                        let blk = std::array::from_fn(|i| {
+                            std::array::from_fn(|j| lp.fu[6 * bi + i][6 * bj + j])
+                        });
+                        cols[cs].push((rs, blk));
+                    }
                 }
             }
         }
@@ -445,34 +583,54 @@ impl Resistance {
                         blk[i][j] = sign * st.k[i][j];
                     }
                 }
-                cols[cs].push((rs, blk));
+                if rs == cs {
+                    for i in 0..3 {
+                        for j in 0..3 {
+                            diag[cs][i][j] += blk[i][j];
+                        }
+                    }
+                } else {
+                    cols[cs].push((rs, blk));
+                }
             }
         }
-        let mut g = Mat::<f64>::zeros(n6, n6);
-        let fill = |q: usize, mut gq: MatMut<'_, f64>| {
+        for (q, col) in cols.iter_mut().enumerate() {
+            col.push((q, diag[q]));
+            col.sort_by_key(|&(p, _)| p);
+            col.dedup_by(|b, a| {
+                if a.0 == b.0 {
+                    for i in 0..6 {
+                        for j in 0..6 {
+                            a.1[i][j] += b.1[i][j];
+                        }
+                    }
+                    true
+                } else {
+                    false
+                }
+            });
+        }
+        let mut g = PooledMat::zeros(n6, n6);
+        let fill = |q: usize, gq: &mut [f64]| {
             for c in 0..6 {
-                gq[(6 * q + c, c)] += 1.0;
+                gq[c * n6 + 6 * q + c] = 1.0;
             }
             for (p, blk) in &cols[q] {
-                let b = faer::MatRef::from_row_major_array(blk);
-                faer::linalg::matmul::matmul(
-                    gq.rb_mut(),
-                    Accum::Add,
-                    self.sc.as_ref().submatrix(0, 6 * p, n6, 6),
-                    b,
-                    1.0,
-                    Par::Seq,
-                );
+                let s: [&[f64]; 6] = std::array::from_fn(|j| self.sc.col_as_slice(6 * p + j));
+                for (c, gc) in gq.chunks_exact_mut(n6).enumerate() {
+                    let b: [f64; 6] = std::array::from_fn(|j| blk[j][c]);
+                    add_6col_combination(gc, &s, &b);
+                }
             }
         };
         if matches!(self.par, Par::Seq) {
-            for q in 0..n {
-                fill(q, g.as_mut().submatrix_mut(0, 6 * q, n6, 6));
+            for (q, gq) in g.data.chunks_exact_mut(6 * n6).enumerate() {
+                fill(q, gq);
             }
         } else {
             use rayon::prelude::*;
-            g.as_mut()
-                .par_col_chunks_mut(6)
+            g.data
+                .par_chunks_exact_mut(6 * n6)
                 .enumerate()
                 .for_each(|(q, gq)| fill(q, gq));
         }
@@ -534,7 +692,8 @@ impl Resistance {
         }
         let has_far = self.lub.iter().any(|lp| !lp.near);
         for all_pairs in [false, true] {
-            let mut g = self.build_g(stiffness, all_pairs);
+            let mut gbuf = self.build_g(stiffness, all_pairs);
+            let mut g = gbuf.as_mut();
             let mut perm = vec![0usize; n6];
             let mut perm_inv = vec![0usize; n6];
             let mut mem = MemBuffer::new(
@@ -543,21 +702,25 @@ impl Resistance {
             );
             let stack = MemStack::new(&mut mem);
             let (_, p) = plu::factor::lu_in_place(
-                g.as_mut(),
+                g.rb_mut(),
                 &mut perm,
                 &mut perm_inv,
                 par,
                 stack,
                 Default::default(),
             );
+            let g = g.into_const();
+            // Single-vector triangular solves and matvecs are memory-bound: threads pay only
+            // for large systems.
+            let vec_par = if n6 >= VECTOR_PAR_MIN { par } else { Par::Seq };
             let lu_solve = |rhs: &mut Mat<f64>, stack: &mut MemStack| {
                 plu::solve::solve_in_place_with_conj(
-                    g.as_ref(),
-                    g.as_ref(),
+                    g,
+                    g,
                     p,
                     faer::Conj::No,
                     rhs.as_mut(),
-                    par,
+                    vec_par,
                     stack,
                 );
             };
@@ -567,18 +730,21 @@ impl Resistance {
             if !converged {
                 // GMRES on T V = V + G⁻¹ Sc L_far V = G⁻¹ c0 (real spectrum near 1), started
                 // from V₀ = G⁻¹ c0.
-                let apply_t = |x: &[f64], stack: &mut MemStack| -> Vec<f64> {
-                    let mut y = vec![0.0; n6];
-                    self.lub_apply(x, &mut y, Some(false));
-                    let ym = Mat::<f64>::from_fn(n6, 1, |i, _| y[i]);
+                let far: Vec<&LubPair> = self.lub.iter().filter(|lp| !lp.near).collect();
+                let mut y = vec![0.0; n6];
+                let mut apply_t = |x: &[f64], stack: &mut MemStack| -> Vec<f64> {
+                    y.fill(0.0);
+                    for lp in &far {
+                        lub_pair_apply(lp, x, &mut y);
+                    }
                     let mut z = Mat::<f64>::zeros(n6, 1);
                     faer::linalg::matmul::matmul(
                         z.as_mut(),
                         Accum::Replace,
                         self.sc.as_ref(),
-                        ym.as_ref(),
+                        MatRef::from_column_major_slice(&y, n6, 1),
                         1.0,
-                        par,
+                        vec_par,
                     );
                     lu_solve(&mut z, stack);
                     (0..n6).map(|i| x[i] + z[(i, 0)]).collect()
@@ -1676,6 +1842,25 @@ mod tests {
 #[cfg(test)]
 mod profile {
     use super::*;
+    #[test]
+    fn mirror_lower_copies_every_strict_lower_entry() {
+        for n in [1, 31, 32, 33, 70] {
+            let mut a = Mat::<f64>::from_fn(n, n, |i, j| {
+                if i >= j {
+                    (i * 1000 + j) as f64
+                } else {
+                    f64::NAN
+                }
+            });
+            mirror_lower(a.as_mut());
+            for i in 0..n {
+                for j in 0..n {
+                    assert_eq!(a[(i, j)], (i.max(j) * 1000 + i.min(j)) as f64);
+                }
+            }
+        }
+    }
+
     #[test]
     #[ignore]
     fn profile_parts() {
