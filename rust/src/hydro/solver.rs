@@ -1126,24 +1126,7 @@ mod tests {
     fn rotation(st: &mut u64) -> [[f64; 3]; 3] {
         let q: [f64; 4] = std::array::from_fn(|_| lcg(st) - 0.5);
         let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let [w, x, y, z] = [q[0] / n, q[1] / n, q[2] / n, q[3] / n];
-        [
-            [
-                1.0 - 2.0 * (y * y + z * z),
-                2.0 * (x * y - w * z),
-                2.0 * (x * z + w * y),
-            ],
-            [
-                2.0 * (x * y + w * z),
-                1.0 - 2.0 * (x * x + z * z),
-                2.0 * (y * z - w * x),
-            ],
-            [
-                2.0 * (x * z - w * y),
-                2.0 * (y * z + w * x),
-                1.0 - 2.0 * (x * x + y * y),
-            ],
-        ]
+        crate::geometry::rotation_matrix([q[0] / n, q[1] / n, q[2] / n, q[3] / n])
     }
 
     fn mv(q: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
