@@ -1,0 +1,74 @@
+"""SD-DEM Monte Carlo at x_A = 0.5 and 0.85: the paper's qualitative contrast (Fig. 5, SPEC §7).
+
+Paper: at x_A = 0.5 ⟨P⟩ keeps growing (self-accelerating), at 0.85 the growth slows down and
+stalls because the clusters get covered by majority (A) particles, and A–A contacts repel
+(η_AA = 0 at ±40 mV), so most cluster encounters are missed.
+
+Criteria. Reduced sizes (N0 = 50, γ̇t = 8000, 4 seeds at 0.5 and 6 at 0.85; the runs are
+deterministic in the seed):
+1. ⟨P⟩ at the final strain: the mean at 0.5 exceeds the mean at 0.85 by more than the sum of the
+   two seed-to-seed standard deviations (measured: 1.566 ± 0.141 against 1.157 ± 0.063).
+2. The contrast is more than the initial rate explains: (⟨P⟩ − 1) at 0.5 over (⟨P⟩ − 1) at 0.85
+   exceeds the eq 12 ratio of initial rates, x(1−x) at 0.5 over x(1−x) at 0.85 = 1.96
+   (measured 3.6 ± 0.75, standard errors of the means). At 0.85 the B monomers, the only
+   partners the A-covered clusters and A monomers can stick to, are used up on the time scale
+   1/(k n_A0) ≈ 600 s (γ̇t ≈ 6000), so growth slows; at 0.5 the clusters keep exposing both types.
+These reduced runs reach only the onset of the stall (⟨P⟩ ≈ 1.2 at 0.85); the plateau itself
+needs γ̇t of a few 10⁴. The full-size test (slow) asks in addition that cluster encounters
+(P ≥ 2 on either side) aggregate significantly less often at 0.85 (the shielding); at the reduced
+sizes that fraction is 0.074 (501 encounters) at 0.5 against 0.057 (246) at 0.85, within 1σ,
+because the early cluster encounters are nearly all dimer–monomer at both compositions.
+"""
+
+import math
+
+import heteroagg as ha
+import numpy as np
+import pytest
+
+
+def runs(x_a, n_particles, strain_end, seeds):
+    cfg = ha.SimulationConfig(x_a=x_a, n_particles=n_particles, strain_end=strain_end,
+                              sample_every=5, encounter_model="sd-dem")
+    return ha.run_realizations(cfg, seeds, threads=2)
+
+
+def summary(results):
+    p_final = np.array([r.timeseries["mean_size"][-1] for r in results])
+    n_cl = n_cl_agg = 0
+    for r in results:
+        ev = r.events
+        cl = (ev["size_i"] >= 2) | (ev["size_j"] >= 2)
+        n_cl += int(cl.sum())
+        n_cl_agg += int((cl & (ev["outcome"] == "aggregated")).sum())
+    return {"p_mean": float(p_final.mean()), "p_sd": float(p_final.std(ddof=1)),
+            "n_cluster_encounters": n_cl,
+            "cluster_agg_fraction": n_cl_agg / n_cl if n_cl else math.nan}
+
+
+def check_contrast(n_particles, strain_end, seeds_05, seeds_85):
+    s05 = summary(runs(0.5, n_particles, strain_end, seeds_05))
+    s85 = summary(runs(0.85, n_particles, strain_end, seeds_85))
+    assert s05["p_mean"] - s85["p_mean"] > s05["p_sd"] + s85["p_sd"], (s05, s85)
+    initial_ratio = (0.5 * 0.5) / (0.85 * 0.15)
+    assert (s05["p_mean"] - 1) / (s85["p_mean"] - 1) > initial_ratio, (s05, s85)
+    return s05, s85
+
+
+def check_shielding(s05, s85):
+    f05, f85 = s05["cluster_agg_fraction"], s85["cluster_agg_fraction"]
+    assert s05["n_cluster_encounters"] >= 20 and s85["n_cluster_encounters"] >= 20, (s05, s85)
+    se = math.sqrt(f05 * (1 - f05) / s05["n_cluster_encounters"]
+                   + max(f85 * (1 - f85), 1e-3) / s85["n_cluster_encounters"])
+    assert f05 - f85 > 3 * se, (s05, s85, se)
+
+
+def test_sd_dem_contrast_reduced():
+    check_contrast(50, 8000.0, [1, 2, 3, 4], [1, 2, 3, 4, 5, 6])
+
+
+@pytest.mark.slow
+def test_sd_dem_contrast_full_size():
+    """Paper size: N0 = 200, γ̇t up to 2·10⁴ (hours of wall time), five realizations each."""
+    s05, s85 = check_contrast(200, 2e4, [1, 2, 3, 4, 5], [1, 2, 3, 4, 5])
+    check_shielding(s05, s85)
