@@ -1,0 +1,35 @@
+"""Size-class statistics of the population benchmark (python/heteroagg/bench.py)."""
+
+import numpy as np
+import polars as pl
+from heteroagg.bench import SIZE_CLASSES, _plateau, encounter_cost_by_size
+
+
+def test_encounter_cost_by_size_classes():
+    # sizes chosen so each class gets a known set of wall times
+    size_i = [1, 1, 2, 3, 5, 10, 30, 40]
+    size_j = [1, 1, 1, 3, 5, 10, 1, 30]
+    wall = [0.1, 0.3, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0]
+    outcome = ["aggregated", "missed", "missed", "aggregated", "missed", "missed", "missed",
+               "aggregated"]
+    ev = pl.DataFrame({"size_i": size_i, "size_j": size_j, "wall_time": wall,
+                       "outcome": outcome})
+    rows = {r["class"]: r for r in encounter_cost_by_size(ev)}
+    assert len(rows) == len(SIZE_CLASSES)
+    assert rows["2"]["count"] == 2 and np.isclose(rows["2"]["median_s"], 0.2)
+    assert np.isclose(rows["2"]["per_hour_median"], 3600 / 0.2)
+    assert rows["2"]["aggregated_fraction"] == 0.5
+    assert rows["3–5"]["count"] == 1 and rows["3–5"]["median_s"] == 1.0
+    assert rows["6–10"]["count"] == 2 and np.isclose(rows["6–10"]["mean_s"], 3.0)
+    assert rows["11–20"]["count"] == 1 and rows["11–20"]["median_s"] == 8.0
+    assert rows["21–50"]["count"] == 1 and rows["21–50"]["median_s"] == 16.0
+    assert rows["> 50"]["count"] == 1 and rows["> 50"]["aggregated_fraction"] == 1.0
+    assert sum(r["count"] for r in rows.values()) == ev.height
+
+
+def test_plateau_detection():
+    s = np.linspace(0, 1e4, 30)
+    linear = pl.DataFrame({"strain": s, "mean_size": 1 + 1e-4 * s})
+    assert _plateau(linear)["levelled_off"] is False
+    sat = pl.DataFrame({"strain": s, "mean_size": 3 - 2 * np.exp(-s / 1e3)})
+    assert _plateau(sat)["levelled_off"] is True
