@@ -177,8 +177,14 @@ pub struct Resistance {
     lub: Vec<LubPair>,
 }
 
-fn par_of(opts: &HydroOptions) -> Par {
-    if opts.parallel {
+/// Smallest number of spheres for which `HydroOptions::parallel` uses threads (faer's in the
+/// dense algebra, rayon in the M∞ fill and the pair set-up): below it the threading overhead exceeds the gain (measured on 2 cores:
+/// N = 100 takes 19 ms sequential against 25 ms threaded; N = 200 takes 108 ms threaded).
+pub const PARALLEL_MIN_SPHERES: usize = 150;
+
+/// Dense-algebra parallelism for a system of `n` spheres.
+fn dense_par(parallel: bool, n: usize) -> Par {
+    if parallel && n >= PARALLEL_MIN_SPHERES {
         Par::rayon(0)
     } else {
         Par::Seq
@@ -371,7 +377,8 @@ impl Resistance {
                 "must be finite and > 0",
             ));
         }
-        let par = par_of(opts);
+        let par = dense_par(opts.parallel, n);
+        let threaded = !matches!(par, Par::Seq);
         let mut cand = Vec::new();
         for p in 0..n {
             for q in p + 1..n {
@@ -399,7 +406,7 @@ impl Resistance {
                 near: s < NEAR_SEPARATION,
             })
         };
-        let lub: Vec<LubPair> = if opts.parallel {
+        let lub: Vec<LubPair> = if threaded {
             use rayon::prelude::*;
             cand.par_iter().filter_map(make).collect()
         } else {
@@ -410,13 +417,7 @@ impl Resistance {
         let mut sc = PooledMat::zeros(n6, n6);
         let mut x = PooledMat::zeros(n5, n6);
         let mut l11 = PooledMat::zeros(n5, n5);
-        assemble_mobility(
-            positions,
-            opts.parallel,
-            sc.as_mut(),
-            x.as_mut(),
-            l11.as_mut(),
-        );
+        assemble_mobility(positions, threaded, sc.as_mut(), x.as_mut(), l11.as_mut());
         let mut mem = MemBuffer::new(llt::factor::cholesky_in_place_scratch::<f64>(
             n5,
             par,
@@ -1018,81 +1019,80 @@ pub fn velocities(
     Resistance::assemble(positions, opts)?.solve(forces, torques, shear_rate, &[])
 }
 
-/// Time (seconds) the bare dense algebra of one `velocities` call for N spheres, on matrices of
-/// the same sizes (an SPD test matrix): Cholesky of 11N, inverse of the 6N trailing factor,
-/// triangular solves with the strain vector, Cholesky of 6N and its solve. Used by the benchmark
-/// to measure the overhead of assembly and lubrication.
+/// Time (seconds) of the bare dense algebra of one `velocities` call for N spheres in this
+/// formulation, on matrices of the same sizes: the Cholesky factorization of the 5N strain block
+/// M_ss, the triangular solve X = L⁻¹ M_su (5N×6N), the symmetric rank update Sc = M_uu − XᵀX
+/// (6N), and the LU factorization and solve of the 6N system (I + Sc L) V = Sc b. Everything else
+/// in a call (filling M∞, the lubrication pairs, forming I + Sc L, the far-pair iterations) is
+/// overhead on top of this floor. Uses the same parallelism rule as the solver.
 pub fn time_dense_algebra(n: usize, parallel: bool) -> f64 {
-    let par = if parallel { Par::rayon(0) } else { Par::Seq };
-    let (n5, n6, n11) = (5 * n, 6 * n, 11 * n);
-    // Well-conditioned SPD matrix of size 11N with some structure.
-    let mut m = Mat::<f64>::from_fn(n11, n11, |i, j| {
+    let par = dense_par(parallel, n);
+    let (n5, n6) = (5 * n, 6 * n);
+    let spd = |i: usize, j: usize| {
         if i == j {
             2.0
         } else {
             0.5 / (1.0 + (i as f64 - j as f64).abs())
         }
-    });
-    let start = std::time::Instant::now();
+    };
+    let mut l11 = Mat::<f64>::from_fn(n5, n5, spd);
+    let mut x = Mat::<f64>::from_fn(n5, n6, |i, j| 0.01 / (1.0 + (i + j) as f64));
+    let mut sc = Mat::<f64>::from_fn(n6, n6, spd);
+    let mut g = Mat::<f64>::from_fn(n6, n6, |i, j| spd(i, j) + 0.01 * ((i * 7 + j) % 5) as f64);
+    let mut rhs = Mat::<f64>::ones(n6, 1);
+    let mut perm = vec![0usize; n6];
+    let mut perm_inv = vec![0usize; n6];
     let mut mem = MemBuffer::new(
-        llt::factor::cholesky_in_place_scratch::<f64>(n11, par, Default::default())
-            .or(llt::inverse::inverse_scratch::<f64>(n6, par)),
+        llt::factor::cholesky_in_place_scratch::<f64>(n5, par, Default::default())
+            .or(plu::factor::lu_in_place_scratch::<usize, f64>(
+                n6,
+                n6,
+                par,
+                Default::default(),
+            ))
+            .or(plu::solve::solve_in_place_scratch::<usize, f64>(n6, 1, par)),
     );
     let stack = MemStack::new(&mut mem);
+    let start = std::time::Instant::now();
     llt::factor::cholesky_in_place(
-        m.as_mut(),
+        l11.as_mut(),
         Default::default(),
         par,
         stack,
         Default::default(),
     )
     .expect("SPD test matrix");
-    let mut rfu = Mat::<f64>::zeros(n6, n6);
-    llt::inverse::inverse(
-        rfu.as_mut(),
-        m.as_ref().submatrix(n5, n5, n6, n6),
-        par,
-        stack,
-    );
-    mirror_lower(rfu.as_mut());
-    let mut t = Mat::<f64>::ones(n5, 1);
-    trsv::solve_lower_triangular_in_place(m.as_ref().submatrix(0, 0, n5, n5), t.as_mut(), par);
-    let mut y = Mat::<f64>::zeros(n6, 1);
-    faer::linalg::matmul::matmul(
-        y.as_mut(),
-        Accum::Replace,
-        m.as_ref().submatrix(n5, 0, n6, n5),
-        t.as_ref(),
-        1.0,
-        par,
-    );
-    let mut z = Mat::<f64>::zeros(n6, 1);
-    faer::linalg::matmul::matmul(
-        z.as_mut(),
-        Accum::Replace,
-        rfu.as_ref(),
-        y.as_ref(),
+    trsv::solve_lower_triangular_in_place(l11.as_ref(), x.as_mut(), par);
+    faer::linalg::matmul::triangular::matmul(
+        sc.as_mut(),
+        BlockStructure::TriangularLower,
+        Accum::Add,
+        x.as_ref().transpose(),
+        BlockStructure::Rectangular,
+        x.as_ref(),
+        BlockStructure::Rectangular,
         -1.0,
         par,
     );
-    let mut a = rfu.clone();
-    let mut mem2 = MemBuffer::new(llt::factor::cholesky_in_place_scratch::<f64>(
-        n6,
+    let (_, p) = plu::factor::lu_in_place(
+        g.as_mut(),
+        &mut perm,
+        &mut perm_inv,
         par,
+        stack,
         Default::default(),
-    ));
-    let stack2 = MemStack::new(&mut mem2);
-    llt::factor::cholesky_in_place(
-        a.as_mut(),
-        Default::default(),
+    );
+    plu::solve::solve_in_place_with_conj(
+        g.as_ref(),
+        g.as_ref(),
+        p,
+        faer::Conj::No,
+        rhs.as_mut(),
         par,
-        stack2,
-        Default::default(),
-    )
-    .expect("SPD");
-    llt::solve::solve_in_place(a.as_ref(), z.as_mut(), par, stack2);
+        stack,
+    );
     let el = start.elapsed().as_secs_f64();
-    std::hint::black_box(&z);
+    std::hint::black_box((&rhs, &sc));
     el
 }
 
