@@ -89,6 +89,9 @@ def evaluate_nodes(
         idx = np.arange(c, n, chunks)
         if idx.size == 0:
             continue
+        # Longest first: starts near the flow axis (small y) are the slow, grazing ones, so the
+        # pool ends a batch on short encounters (results are independent of the order).
+        idx = idx[np.argsort(ys[idx], kind="stable")]
         out = _core.dem_two_sphere_nodes(
             cp,
             co,

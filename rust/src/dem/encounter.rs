@@ -313,9 +313,12 @@ impl SdDem {
             .num_threads(threads)
             .build()
             .map_err(|e| HeteroaggError::numerical("thread pool", e.to_string()))?;
+        // One node per task: encounter costs differ by 10× (grazing starts run to the strain
+        // limit), so work is stolen node by node rather than in large index ranges.
         pool.install(|| {
             nodes
                 .par_iter()
+                .with_max_len(1)
                 .map(|&(x, y)| {
                     let pi = [[0.0, 0.0, 0.0]];
                     let pj = [[x, y, z0]];
