@@ -144,21 +144,12 @@ def _params(params):
 
 
 def core_params(params) -> dict[str, float]:
-    """SI parameters of a :class:`heteroagg.PhysicalParams` as the engine's dictionary."""
-    keys = (
-        "radius",
-        "hamaker",
-        "z0",
-        "retardation_wavelength",
-        "kappa",
-        "relative_permittivity",
-        "youngs_modulus",
-        "poisson_ratio",
-        "viscosity",
-        "shear_rate",
-        "lubrication_cutoff",
-    )
-    return {k: float(getattr(params, k)) for k in keys}
+    """SI parameters of a :class:`heteroagg.PhysicalParams` as the engine's dictionary: the pair
+    interaction fields plus viscosity, shear rate and lubrication cutoff."""
+    d = {k: float(v) for k, v in params.colloid_dict().items()}
+    for k in ("viscosity", "shear_rate", "lubrication_cutoff"):
+        d[k] = float(getattr(params, k))
+    return d
 
 
 @dataclass(frozen=True)
