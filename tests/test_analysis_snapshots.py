@@ -7,6 +7,7 @@ import heteroagg as ha
 import numpy as np
 import polars as pl
 import pytest
+from _resume import interrupt_after_first_chunk
 from heteroagg import Simulation, SimulationConfig
 from heteroagg import analysis as an
 from heteroagg.simulation import snapshot_seed
@@ -84,17 +85,7 @@ def test_ballistic_contacts_are_counted(result):
 
 def test_resume_bit_exact(result, tmp_path):
     ck = tmp_path / "run.ckpt"
-    calls = []
-
-    def interrupt(progress):
-        calls.append(progress["encounters"])
-        if len(calls) == 1:
-            raise KeyboardInterrupt
-
-    sim = Simulation(CFG)
-    sim.chunk_events = 41
-    with pytest.raises(KeyboardInterrupt):
-        sim.run(checkpoint=ck, callback=interrupt)
+    interrupt_after_first_chunk(CFG, ck, 41)
     resumed = Simulation.resume(ck)
     for name in ("clusters", "particles", "timeseries"):
         assert getattr(resumed, name).equals(getattr(result, name)), name

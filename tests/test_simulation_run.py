@@ -9,6 +9,7 @@ import numpy as np
 import polars as pl
 import pyarrow.parquet as pq
 import pytest
+from _resume import interrupt_after_first_chunk
 from heteroagg import Simulation, SimulationConfig
 
 CFG = SimulationConfig(x_a=0.8, n_particles=120, seed=5, strain_end=8e3,
@@ -85,17 +86,7 @@ def test_parquet_round_trip(result, tmp_path):
 
 def test_resume_equals_uninterrupted(result, tmp_path):
     ck = tmp_path / "run.ckpt"
-    calls = []
-
-    def interrupt(progress):
-        calls.append(progress["encounters"])
-        if len(calls) == 1:
-            raise KeyboardInterrupt
-
-    sim = Simulation(CFG)
-    sim.chunk_events = 37
-    with pytest.raises(KeyboardInterrupt):
-        sim.run(checkpoint=ck, callback=interrupt)
+    calls = interrupt_after_first_chunk(CFG, ck, 37)
     assert ck.exists() and calls == [37]
     resumed = Simulation.resume(ck)
     assert_same(resumed, result)
