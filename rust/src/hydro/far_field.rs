@@ -271,6 +271,7 @@ pub fn pair_grand_mobility(x2: [f64; 3]) -> [[f64; 22]; 22] {
 }
 
 /// In-place inverse of a small SPD matrix by Cholesky (returns None if not SPD).
+#[cfg(test)]
 pub(crate) fn spd_inverse<const D: usize>(a: &[[f64; D]; D]) -> Option<[[f64; D]; D]> {
     let mut l = [[0.0; D]; D];
     for j in 0..D {
@@ -366,10 +367,104 @@ pub fn read_pair_scalars(r: &[[f64; 22]; 22]) -> PairScalars {
 
 /// R2B,∞ scalars: the 22 resistance scalars of the inverse of the two-body M∞ at s = r/a
 /// (with the same `MIN_SEPARATION` clamp as the global M∞; T9 of `fts_assembly.md`).
+///
+/// With the line of centres along e_x the 22×22 matrix is block diagonal (the axisymmetric
+/// modes do not couple), so it is inverted block by block (`AXIAL_BLOCKS`); this equals the
+/// full inverse to rounding (tested) at a fraction of its cost.
 pub fn pair_scalars_far(s: f64) -> PairScalars {
     let m = pair_grand_mobility([s, 0.0, 0.0]);
-    let r = spd_inverse(&m).expect("two-body M∞ is SPD for s > 0 with the r ≥ 2a clamp");
+    let r = block_spd_inverse(&m, axial_blocks())
+        .expect("two-body M∞ is SPD for s > 0 with the r ≥ 2a clamp");
     read_pair_scalars(&r)
+}
+
+/// Index groups of the two-body grand mobility with d = e_x that do not couple to each other:
+/// connected components of its nonzero pattern, taken over several separations.
+fn axial_blocks() -> &'static [Vec<usize>] {
+    static BLOCKS: std::sync::OnceLock<Vec<Vec<usize>>> = std::sync::OnceLock::new();
+    BLOCKS.get_or_init(|| {
+        let mut parent: Vec<usize> = (0..22).collect();
+        fn root(p: &mut [usize], mut i: usize) -> usize {
+            while p[i] != i {
+                p[i] = p[p[i]];
+                i = p[i];
+            }
+            i
+        }
+        for s in [2.0, 2.37, 3.1, 4.6, 7.9] {
+            let m = pair_grand_mobility([s, 0.0, 0.0]);
+            for i in 0..22 {
+                for j in 0..22 {
+                    if m[i][j] != 0.0 {
+                        let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                        parent[a] = b;
+                    }
+                }
+            }
+        }
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        let mut label = [usize::MAX; 22];
+        for i in 0..22 {
+            let r = root(&mut parent, i);
+            if label[r] == usize::MAX {
+                label[r] = groups.len();
+                groups.push(Vec::new());
+            }
+            groups[label[r]].push(i);
+        }
+        groups
+    })
+}
+
+/// Inverse of an SPD matrix whose nonzeros lie inside the diagonal blocks `groups` (a
+/// partition of the indices): Cholesky and inverse of each block.
+fn block_spd_inverse<const D: usize>(
+    a: &[[f64; D]; D],
+    groups: &[Vec<usize>],
+) -> Option<[[f64; D]; D]> {
+    let mut out = [[0.0; D]; D];
+    for g in groups {
+        let k = g.len();
+        // Cholesky L of the block (row-major k×k), then L⁻¹, then L⁻ᵀ L⁻¹.
+        let mut l = vec![0.0; k * k];
+        for j in 0..k {
+            let mut d = a[g[j]][g[j]];
+            for t in 0..j {
+                d -= l[j * k + t] * l[j * k + t];
+            }
+            if d <= 0.0 || !d.is_finite() {
+                return None;
+            }
+            let d = d.sqrt();
+            l[j * k + j] = d;
+            for i in j + 1..k {
+                let mut v = a[g[i]][g[j]];
+                for t in 0..j {
+                    v -= l[i * k + t] * l[j * k + t];
+                }
+                l[i * k + j] = v / d;
+            }
+        }
+        let mut li = vec![0.0; k * k];
+        for j in 0..k {
+            li[j * k + j] = 1.0 / l[j * k + j];
+            for i in j + 1..k {
+                let mut v = 0.0;
+                for t in j..i {
+                    v -= l[i * k + t] * li[t * k + j];
+                }
+                li[i * k + j] = v / l[i * k + i];
+            }
+        }
+        for i in 0..k {
+            for j in 0..=i {
+                let v: f64 = (i..k).map(|t| li[t * k + i] * li[t * k + j]).sum();
+                out[g[i]][g[j]] = v;
+                out[g[j]][g[i]] = v;
+            }
+        }
+    }
+    Some(out)
 }
 
 #[cfg(test)]
@@ -378,6 +473,37 @@ mod tests {
 
     fn close(a: f64, b: f64, tol: f64) -> bool {
         (a - b).abs() <= tol
+    }
+
+    #[test]
+    fn block_inverse_equals_full_inverse() {
+        // The axial blocks partition all 22 indices, the matrix has no entry between blocks,
+        // and the blockwise inverse equals the dense one (rounding: 1e-12 of the largest entry).
+        let groups = axial_blocks();
+        let mut seen = [false; 22];
+        for g in groups {
+            for &i in g {
+                assert!(!seen[i]);
+                seen[i] = true;
+            }
+        }
+        assert!(seen.iter().all(|&v| v) && groups.len() > 1);
+        for s in [1.5, 2.0, 2.0001, 2.05, 2.6, 3.3, 5.0, 7.99, 12.0, 40.0] {
+            let m = pair_grand_mobility([s, 0.0, 0.0]);
+            let full = spd_inverse(&m).unwrap();
+            let blk = block_spd_inverse(&m, groups).unwrap();
+            let scale = full.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+            for i in 0..22 {
+                for j in 0..22 {
+                    assert!(
+                        (full[i][j] - blk[i][j]).abs() <= 1e-12 * scale,
+                        "s = {s}: [{i}][{j}] {} vs {}",
+                        full[i][j],
+                        blk[i][j]
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -6,11 +6,12 @@
 //! * M∞ = [[M_uu, M_us], [M_su, M_ss]] (rows U,Ω | E; cols F,T | S). With M_ss = L₁₁L₁₁ᵀ
 //!   (Cholesky, 5N) and X = L₁₁⁻¹ M_su, the Schur complement Sc = M_uu − XᵀX (rank update) gives
 //!   (M∞⁻¹)_FU = Sc⁻¹ and (M∞⁻¹)_FE = −Sc⁻¹ M_us M_ss⁻¹ = −Sc⁻¹ Xᵀ L₁₁⁻¹.
-//! * (Sc⁻¹ + L + K) V = (F,T) + R_FE ε is multiplied by Sc:
-//!   (I + Sc (L + K)) V = Sc [(F,T) + L_FE ε] − Xᵀ L₁₁⁻¹ ε, one 6N LU. Sc·(sparse) is cheap for
-//!   the pairs with s < `NEAR_SEPARATION`, which enter the LU; the small corrections of the
-//!   pairs up to the taper end are added by GMRES preconditioned with that LU (spectrum near
-//!   1), converged to `REFINE_TOL`; if it does not converge, all pairs enter the LU.
+//! * Sc⁻¹ is formed once per configuration (Cholesky of Sc and the inverse from its factor,
+//!   6N) and every pair correction up to the taper end is added to it block by block, giving
+//!   the far-field-plus-lubrication R_FU = Sc⁻¹ + L_FU exactly (no truncation, no iteration).
+//! * Each solve factors (R_FU + K) (Cholesky; LU with partial pivoting if a strongly attractive
+//!   stiffness K makes it indefinite) and solves (R_FU + K) V = (F,T) + R_FE ε, where
+//!   R_FE ε = L_FE ε − Sc⁻¹ Xᵀ L₁₁⁻¹ ε and Sc⁻¹ y = R_FU y − L_FU y (sparse).
 //! * Stresslets (§4.3): with w = Sc⁻¹(V + M_us M_ss⁻¹ ε) = (F,T) + L_FE ε − (L_FU + K) V,
 //!   S^H = R_SE ε − R_SU V = L₁₁⁻ᵀ(L₁₁⁻¹ ε + X w) + L_SE ε − L_SU V.
 //!
@@ -19,7 +20,7 @@
 
 #![allow(clippy::needless_range_loop)] // index-heavy small dense kernels
 
-use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt;
 use faer::linalg::lu::partial_pivoting as plu;
 use faer::linalg::matmul::triangular::BlockStructure;
@@ -68,18 +69,8 @@ pub struct Velocities {
     pub omega: Vec<[f64; 3]>,
 }
 
-/// Pairs with s < NEAR_SEPARATION enter the factorised operator directly; the smaller
-/// corrections of pairs NEAR_SEPARATION ≤ s < TAPER_END are added by GMRES preconditioned
-/// with that factorisation, converged to `REFINE_TOL` (relative residual).
-pub const NEAR_SEPARATION: f64 = 2.5;
-/// Relative residual tolerance of the far-pair iteration;
-/// far below the 1e-4 accuracy of the method, and checked against the direct solve in tests.
-pub const REFINE_TOL: f64 = 1e-11;
-const REFINE_MAX_ITER: usize = 60;
 /// Smallest system size (6N) for which single-vector products and solves use threads.
 const VECTOR_PAR_MIN: usize = 1800;
-/// Iterations used by the last far-pair refinement (diagnostics).
-static LAST_REFINE_ITERS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 /// A pair that carries a lubrication correction: spheres p < q, unit vector d from p to q, the
 /// tapered difference scalars and their 12×12 (F,T) ← (U,Ω) block.
@@ -90,7 +81,6 @@ struct LubPair {
     d: [f64; 3],
     sc: PairScalars,
     fu: [[f64; 12]; 12],
-    near: bool,
 }
 
 /// Column-major dense matrix whose storage is taken from, and on drop returned to, a small
@@ -130,16 +120,34 @@ impl PooledMat {
         Self { data, nrows, ncols }
     }
 
+    /// nrows × ncols with unspecified (finite, stale) contents: for buffers that are
+    /// overwritten before they are read.
+    fn scratch(nrows: usize, ncols: usize) -> Self {
+        let len = nrows * ncols;
+        let reused = POOL.with(|pool| {
+            let mut pool = pool.borrow_mut();
+            let best = (0..pool.len())
+                .filter(|&i| pool[i].capacity() >= len)
+                .min_by_key(|&i| pool[i].capacity());
+            best.map(|i| pool.swap_remove(i))
+        });
+        let data = match reused {
+            Some(mut v) => {
+                v.resize(len, 0.0);
+                v.truncate(len);
+                v
+            }
+            None => vec![0.0; len],
+        };
+        Self { data, nrows, ncols }
+    }
+
     fn as_ref(&self) -> MatRef<'_, f64> {
         MatRef::from_column_major_slice(&self.data, self.nrows, self.ncols)
     }
 
     fn as_mut(&mut self) -> MatMut<'_, f64> {
         MatMut::from_column_major_slice_mut(&mut self.data, self.nrows, self.ncols)
-    }
-
-    fn col_as_slice(&self, j: usize) -> &[f64] {
-        &self.data[j * self.nrows..(j + 1) * self.nrows]
     }
 }
 
@@ -172,8 +180,10 @@ pub struct Resistance {
     l11: PooledMat,
     /// X = L₁₁⁻¹ M_su (5N×6N); M_us M_ss⁻¹ = Xᵀ L₁₁⁻¹.
     x: PooledMat,
-    /// Schur complement Sc = M_uu − XᵀX = ((M∞⁻¹)_FU)⁻¹ (6N, full symmetric).
-    sc: PooledMat,
+    /// R_FU = Sc⁻¹ + L_FU, Sc = M_uu − XᵀX (6N, full symmetric; stiffness not included).
+    r_fu: PooledMat,
+    /// (M∞⁻¹)_FE applied to the five uniform strain components (6N×5).
+    rfe_inf: Mat<f64>,
     lub: Vec<LubPair>,
 }
 
@@ -204,16 +214,32 @@ fn check_vectors(name: &str, v: &[[f64; 3]], n: usize) -> Result<()> {
     Ok(())
 }
 
-/// Fill the columns of column sphere β of M_uu (lower: rows α ≥ β), M_su (all rows) and M_ss
-/// (lower) from the §1.3 blocks with r = x_α − x_β.
-fn fill_column_sphere(
+/// M_su (5N×6N, column-major) shared by the threads of the parallel fill: every entry is written
+/// by exactly one task and none is read during the fill.
+#[derive(Clone, Copy)]
+struct SharedCols {
+    ptr: *mut f64,
+    nrows: usize,
+}
+unsafe impl Send for SharedCols {}
+unsafe impl Sync for SharedCols {}
+
+/// Fill column sphere β of M_uu and M_ss (lower: rows α ≥ β) and, through `msu`, the blocks of
+/// M_su at (rows α, cols β) and (rows β, cols α) for every α > β, from one evaluation of the
+/// §1.3 blocks per pair (r = x_α − x_β; G̃(−r) = −G̃(r), H̃(−r) = H̃(r)).
+///
+/// # Safety
+/// `msu` must point to a live 5N×6N column-major matrix that no one else reads or writes while
+/// the tasks for distinct β run (the entries written by distinct β are disjoint).
+unsafe fn fill_column_sphere(
     positions: &[[f64; 3]],
     beta: usize,
     mut muu: MatMut<'_, f64>,
-    mut msu: MatMut<'_, f64>,
+    msu: SharedCols,
     mut mss: MatMut<'_, f64>,
 ) {
     let n = positions.len();
+    let at = |row: usize, col: usize| msu.ptr.add(col * msu.nrows + row);
     for k in 0..3 {
         muu[(6 * beta + k, k)] = SELF_A;
         muu[(6 * beta + 3 + k, 3 + k)] = SELF_C;
@@ -221,32 +247,29 @@ fn fill_column_sphere(
     for b in 0..5 {
         mss[(5 * beta + b, b)] = SELF_M;
     }
-    for alpha in 0..n {
-        if alpha == beta {
-            continue;
-        }
+    for alpha in beta + 1..n {
         let r = std::array::from_fn(|k| positions[alpha][k] - positions[beta][k]);
         let pm = pair_mobility(r);
-        // E_α ← F_β = −G̃ᵀ, E_α ← T_β = +H̃ᵀ (§1.4, T4)
+        // E_α ← F_β = −G̃ᵀ, E_α ← T_β = +H̃ᵀ (§1.4, T4); E_β ← F_α = +G̃ᵀ, E_β ← T_α = +H̃ᵀ
         for i in 0..3 {
             for b in 0..5 {
-                msu[(5 * alpha + b, i)] = -pm.gt[i][b];
-                msu[(5 * alpha + b, 3 + i)] = pm.ht[i][b];
+                *at(5 * alpha + b, 6 * beta + i) = -pm.gt[i][b];
+                *at(5 * alpha + b, 6 * beta + 3 + i) = pm.ht[i][b];
+                *at(5 * beta + b, 6 * alpha + i) = pm.gt[i][b];
+                *at(5 * beta + b, 6 * alpha + 3 + i) = pm.ht[i][b];
             }
         }
-        if alpha > beta {
-            for j in 0..3 {
-                for i in 0..3 {
-                    muu[(6 * alpha + i, j)] = pm.a[i][j];
-                    muu[(6 * alpha + i, 3 + j)] = pm.bt[i][j];
-                    muu[(6 * alpha + 3 + i, j)] = pm.bt[i][j];
-                    muu[(6 * alpha + 3 + i, 3 + j)] = pm.c[i][j];
-                }
+        for j in 0..3 {
+            for i in 0..3 {
+                muu[(6 * alpha + i, j)] = pm.a[i][j];
+                muu[(6 * alpha + i, 3 + j)] = pm.bt[i][j];
+                muu[(6 * alpha + 3 + i, j)] = pm.bt[i][j];
+                muu[(6 * alpha + 3 + i, 3 + j)] = pm.c[i][j];
             }
-            for c in 0..5 {
-                for b in 0..5 {
-                    mss[(5 * alpha + b, c)] = pm.m[b][c];
-                }
+        }
+        for c in 0..5 {
+            for b in 0..5 {
+                mss[(5 * alpha + b, c)] = pm.m[b][c];
             }
         }
     }
@@ -256,54 +279,31 @@ fn assemble_mobility(
     positions: &[[f64; 3]],
     parallel: bool,
     mut muu: MatMut<'_, f64>,
-    mut msu: MatMut<'_, f64>,
+    msu: MatMut<'_, f64>,
     mut mss: MatMut<'_, f64>,
 ) {
     let n = positions.len();
+    assert!(msu.row_stride() == 1 && msu.col_stride() == msu.nrows() as isize);
+    let shared = SharedCols {
+        ptr: msu.as_ptr_mut(),
+        nrows: msu.nrows(),
+    };
     if parallel {
         use rayon::prelude::*;
         muu.par_col_chunks_mut(6)
-            .zip(msu.par_col_chunks_mut(6))
             .zip(mss.par_col_chunks_mut(5))
             .enumerate()
-            .for_each(|(beta, ((a, b), c))| fill_column_sphere(positions, beta, a, b, c));
+            .for_each(|(beta, (a, c))| {
+                // SAFETY: msu is borrowed mutably for the whole fill; task β writes only the
+                // entries (rows α, cols β) and (rows β, cols α) with α > β, disjoint across β.
+                unsafe { fill_column_sphere(positions, beta, a, shared, c) }
+            });
     } else {
-        // Each unordered pair once: the blocks at r and −r are related exactly by
-        // G̃(−r) = −G̃(r), H̃(−r) = H̃(r) (odd/even in the unit vector), so column sphere α of
-        // M_su at rows β < α is filled from the same evaluation.
         for beta in 0..n {
-            for k in 0..3 {
-                muu[(6 * beta + k, 6 * beta + k)] = SELF_A;
-                muu[(6 * beta + 3 + k, 6 * beta + 3 + k)] = SELF_C;
-            }
-            for b in 0..5 {
-                mss[(5 * beta + b, 5 * beta + b)] = SELF_M;
-            }
-            for alpha in beta + 1..n {
-                let r = std::array::from_fn(|k| positions[alpha][k] - positions[beta][k]);
-                let pm = pair_mobility(r);
-                for i in 0..3 {
-                    for b in 0..5 {
-                        msu[(5 * alpha + b, 6 * beta + i)] = -pm.gt[i][b];
-                        msu[(5 * alpha + b, 6 * beta + 3 + i)] = pm.ht[i][b];
-                        msu[(5 * beta + b, 6 * alpha + i)] = pm.gt[i][b];
-                        msu[(5 * beta + b, 6 * alpha + 3 + i)] = pm.ht[i][b];
-                    }
-                }
-                for j in 0..3 {
-                    for i in 0..3 {
-                        muu[(6 * alpha + i, 6 * beta + j)] = pm.a[i][j];
-                        muu[(6 * alpha + i, 6 * beta + 3 + j)] = pm.bt[i][j];
-                        muu[(6 * alpha + 3 + i, 6 * beta + j)] = pm.bt[i][j];
-                        muu[(6 * alpha + 3 + i, 6 * beta + 3 + j)] = pm.c[i][j];
-                    }
-                }
-                for c in 0..5 {
-                    for b in 0..5 {
-                        mss[(5 * alpha + b, 5 * beta + c)] = pm.m[b][c];
-                    }
-                }
-            }
+            let a = muu.rb_mut().subcols_mut(6 * beta, 6);
+            let c = mss.rb_mut().subcols_mut(5 * beta, 5);
+            // SAFETY: as above, one task at a time.
+            unsafe { fill_column_sphere(positions, beta, a, shared, c) }
         }
     }
 }
@@ -336,19 +336,8 @@ fn mirror_lower(mut a: MatMut<'_, f64>) {
     }
 }
 
-/// y += Σ_j b_j s_j over six columns s_j (all of length y.len()).
-#[inline]
-fn add_6col_combination(y: &mut [f64], s: &[&[f64]; 6], b: &[f64; 6]) {
-    let m = y.len();
-    let (s0, s1, s2) = (&s[0][..m], &s[1][..m], &s[2][..m]);
-    let (s3, s4, s5) = (&s[3][..m], &s[4][..m], &s[5][..m]);
-    for i in 0..m {
-        y[i] +=
-            b[0] * s0[i] + b[1] * s1[i] + b[2] * s2[i] + b[3] * s3[i] + b[4] * s4[i] + b[5] * s5[i];
-    }
-}
-
 /// y += L_pair · v for one pair (12×12 (F,T) ← (U,Ω) block).
+#[cfg(test)]
 #[inline]
 fn lub_pair_apply(lp: &LubPair, v: &[f64], y: &mut [f64]) {
     let (op, oq) = (6 * lp.p, 6 * lp.q);
@@ -358,9 +347,6 @@ fn lub_pair_apply(lp: &LubPair, v: &[f64], y: &mut [f64]) {
         y[if i < 6 { op + i } else { oq + i - 6 }] += acc;
     }
 }
-
-/// 6×6 blocks (row sphere, block) of L_near + K, grouped by column sphere.
-type ColumnBlocks = Vec<Vec<(usize, [[f64; 6]; 6])>>;
 
 impl Resistance {
     /// Assemble R at `positions` (radii). Errors on NaN/inf or grossly overlapping spheres
@@ -403,7 +389,6 @@ impl Resistance {
                 d,
                 sc,
                 fu: pair_resistance_fu(&sc, d),
-                near: s < NEAR_SEPARATION,
             })
         };
         let lub: Vec<LubPair> = if threaded {
@@ -419,7 +404,7 @@ impl Resistance {
         let mut l11 = PooledMat::zeros(n5, n5);
         assemble_mobility(positions, threaded, sc.as_mut(), x.as_mut(), l11.as_mut());
         let mut mem = MemBuffer::new(llt::factor::cholesky_in_place_scratch::<f64>(
-            n5,
+            n6,
             par,
             Default::default(),
         ));
@@ -445,14 +430,82 @@ impl Resistance {
             -1.0,
             par,
         );
+        // Sc = C Cᵀ (lower, in place), then Sc⁻¹ = C⁻ᵀ C⁻¹ (lower) back into the same buffer.
+        llt::factor::cholesky_in_place(
+            sc.as_mut(),
+            Default::default(),
+            par,
+            MemStack::new(&mut mem),
+            Default::default(),
+        )
+        .map_err(|e| {
+            HeteroaggError::numerical("far-field mobility", format!("Schur complement: {e}"))
+        })?;
+        {
+            let mut c_inv = PooledMat::scratch(n6, n6);
+            faer::linalg::triangular_inverse::invert_lower_triangular(
+                c_inv.as_mut(),
+                sc.as_ref(),
+                par,
+            );
+            faer::linalg::matmul::triangular::matmul(
+                sc.as_mut(),
+                BlockStructure::TriangularLower,
+                Accum::Replace,
+                c_inv.as_ref().transpose(),
+                BlockStructure::TriangularUpper,
+                c_inv.as_ref(),
+                BlockStructure::TriangularLower,
+                1.0,
+                par,
+            );
+        }
         mirror_lower(sc.as_mut());
+        // (M∞⁻¹)_FE for each uniform strain component: −Sc⁻¹ Xᵀ L₁₁⁻¹ E_k (6N×5), where
+        // E_k has e_k in every sphere's 5 strain slots.
+        let mut t = Mat::<f64>::from_fn(n5, 5, |i, k| if i % 5 == k { 1.0 } else { 0.0 });
+        trsv::solve_lower_triangular_in_place(l11.as_ref(), t.as_mut(), par);
+        let mut y = Mat::<f64>::zeros(n6, 5);
+        faer::linalg::matmul::matmul(
+            y.as_mut(),
+            Accum::Replace,
+            x.as_ref().transpose(),
+            t.as_ref(),
+            1.0,
+            par,
+        );
+        let mut rfe_inf = Mat::<f64>::zeros(n6, 5);
+        faer::linalg::matmul::matmul(
+            rfe_inf.as_mut(),
+            Accum::Replace,
+            sc.as_ref(),
+            y.as_ref(),
+            -1.0,
+            par,
+        );
+        let mut r_fu = sc;
+        for lp in &lub {
+            let sph = [lp.p, lp.q];
+            for (bj, &cs) in sph.iter().enumerate() {
+                for j in 0..6 {
+                    let col = &mut r_fu.data[(6 * cs + j) * n6..(6 * cs + j + 1) * n6];
+                    for (bi, &rs) in sph.iter().enumerate() {
+                        let seg = &mut col[6 * rs..6 * rs + 6];
+                        for i in 0..6 {
+                            seg[i] += lp.fu[6 * bi + i][6 * bj + j];
+                        }
+                    }
+                }
+            }
+        }
         Ok(Self {
             n,
             par,
             positions: positions.to_vec(),
             l11,
             x,
-            sc,
+            r_fu,
+            rfe_inf,
             lub,
         })
     }
@@ -473,36 +526,8 @@ impl Resistance {
     }
 
     /// R_FU = (M∞⁻¹)_FU + L_FU as a dense 6N×6N matrix (layout [F₁,T₁,…] × [U₁,Ω₁,…]).
-    /// Diagnostic: the solver itself never forms it (O(N³) extra).
     pub fn r_fu_dense(&self) -> Mat<f64> {
-        let n6 = 6 * self.n;
-        let mut chol = self.sc.as_ref().to_owned();
-        let mut mem = MemBuffer::new(
-            llt::factor::cholesky_in_place_scratch::<f64>(n6, self.par, Default::default())
-                .or(llt::inverse::inverse_scratch::<f64>(n6, self.par)),
-        );
-        let stack = MemStack::new(&mut mem);
-        llt::factor::cholesky_in_place(
-            chol.as_mut(),
-            Default::default(),
-            self.par,
-            stack,
-            Default::default(),
-        )
-        .expect("Schur complement of an SPD matrix is SPD");
-        let mut r = Mat::<f64>::zeros(n6, n6);
-        llt::inverse::inverse(r.as_mut(), chol.as_ref(), self.par, stack);
-        mirror_lower(r.as_mut());
-        for lp in &self.lub {
-            for i in 0..12 {
-                let (_, gi) = pair_to_global(lp.p, lp.q, i);
-                for j in 0..12 {
-                    let (_, gj) = pair_to_global(lp.p, lp.q, j);
-                    r[(gi, gj)] += lp.fu[i][j];
-                }
-            }
-        }
-        r
+        self.r_fu.as_ref().to_owned()
     }
 
     fn check_stiffness(&self, stiffness: &[PairStiffness]) -> Result<()> {
@@ -523,13 +548,10 @@ impl Resistance {
         Ok(())
     }
 
-    /// y += L·v over the selected pairs (near or far).
+    /// y += L_FU·v over all corrected pairs.
     #[cfg(test)]
-    fn lub_apply(&self, v: &[f64], y: &mut [f64], near: Option<bool>) {
+    fn lub_apply(&self, v: &[f64], y: &mut [f64]) {
         for lp in &self.lub {
-            if near.is_some_and(|nr| nr != lp.near) {
-                continue;
-            }
             lub_pair_apply(lp, v, y);
         }
     }
@@ -541,36 +563,20 @@ impl Resistance {
         t
     }
 
-    /// G = I + Sc (L_near + K) (6N×6N, column-major buffer), built column sphere by column
-    /// sphere: the 6×6 blocks of L + K in block column q are summed per row sphere p first, then
-    /// G[:, q] += Sc[:, p] · B_pq by a hand-written 6-column kernel.
-    fn build_g(&self, stiffness: &[PairStiffness], all_pairs: bool) -> PooledMat {
-        let n = self.n;
-        let n6 = 6 * n;
-        let mut cols: ColumnBlocks = vec![Vec::new(); n];
-        let mut diag = vec![[[0.0; 6]; 6]; n];
-        for lp in &self.lub {
-            if !(lp.near || all_pairs) {
-                continue;
+    /// R_FU + K (6N) in a pooled buffer: the full matrix, or only its lower triangle (the
+    /// strict upper part then holds stale values).
+    fn with_stiffness(&self, stiffness: &[PairStiffness], lower_only: bool) -> PooledMat {
+        let n6 = 6 * self.n;
+        let mut a = PooledMat::scratch(n6, n6);
+        if lower_only {
+            for j in 0..n6 {
+                a.data[j * n6 + j..(j + 1) * n6]
+                    .copy_from_slice(&self.r_fu.data[j * n6 + j..(j + 1) * n6]);
             }
-            for (bi, &rs) in [lp.p, lp.q].iter().enumerate() {
-                for (bj, &cs) in [lp.p, lp.q].iter().enumerate() {
-                    if rs == cs {
-                        let d = &mut diag[cs];
-                        for i in 0..6 {
-                            for j in 0..6 {
-                                d[i][j] += lp.fu[6 * bi + i][6 * bj + j];
-                            }
-                        }
-                    } else {
-                        let blk = std::array::from_fn(|i| {
-                            std::array::from_fn(|j| lp.fu[6 * bi + i][6 * bj + j])
-                        });
-                        cols[cs].push((rs, blk));
-                    }
-                }
-            }
+        } else {
+            a.data.copy_from_slice(&self.r_fu.data);
         }
+        let mut m = a.as_mut();
         for st in stiffness {
             for (rs, cs, sign) in [
                 (st.p, st.p, 1.0),
@@ -578,64 +584,14 @@ impl Resistance {
                 (st.p, st.q, -1.0),
                 (st.q, st.p, -1.0),
             ] {
-                let mut blk = [[0.0; 6]; 6];
                 for i in 0..3 {
                     for j in 0..3 {
-                        blk[i][j] = sign * st.k[i][j];
+                        m[(6 * rs + i, 6 * cs + j)] += sign * st.k[i][j];
                     }
-                }
-                if rs == cs {
-                    for i in 0..3 {
-                        for j in 0..3 {
-                            diag[cs][i][j] += blk[i][j];
-                        }
-                    }
-                } else {
-                    cols[cs].push((rs, blk));
                 }
             }
         }
-        for (q, col) in cols.iter_mut().enumerate() {
-            col.push((q, diag[q]));
-            col.sort_by_key(|&(p, _)| p);
-            col.dedup_by(|b, a| {
-                if a.0 == b.0 {
-                    for i in 0..6 {
-                        for j in 0..6 {
-                            a.1[i][j] += b.1[i][j];
-                        }
-                    }
-                    true
-                } else {
-                    false
-                }
-            });
-        }
-        let mut g = PooledMat::zeros(n6, n6);
-        let fill = |q: usize, gq: &mut [f64]| {
-            for c in 0..6 {
-                gq[c * n6 + 6 * q + c] = 1.0;
-            }
-            for (p, blk) in &cols[q] {
-                let s: [&[f64]; 6] = std::array::from_fn(|j| self.sc.col_as_slice(6 * p + j));
-                for (c, gc) in gq.chunks_exact_mut(n6).enumerate() {
-                    let b: [f64; 6] = std::array::from_fn(|j| blk[j][c]);
-                    add_6col_combination(gc, &s, &b);
-                }
-            }
-        };
-        if matches!(self.par, Par::Seq) {
-            for (q, gq) in g.data.chunks_exact_mut(6 * n6).enumerate() {
-                fill(q, gq);
-            }
-        } else {
-            use rayon::prelude::*;
-            g.data
-                .par_chunks_exact_mut(6 * n6)
-                .enumerate()
-                .for_each(|(q, gq)| fill(q, gq));
-        }
-        g
+        a
     }
 
     /// Solve (R_FU + K) V = (F, T) + R_FE ε for V = (U − u∞(x), Ω − ω∞) (6N).
@@ -653,47 +609,63 @@ impl Resistance {
         self.check_stiffness(stiffness)?;
         let n6 = 6 * n;
         let par = self.par;
-        // ft = (F, T) + L_FE ε
-        let mut ft = Mat::<f64>::zeros(n6, 1);
+        let vec_par = if n6 >= VECTOR_PAR_MIN { par } else { Par::Seq };
+        // b = (F, T) + L_FE ε + (M∞⁻¹)_FE ε
+        let mut b = Mat::<f64>::zeros(n6, 1);
         for al in 0..n {
             for k in 0..3 {
-                ft[(6 * al + k, 0)] = forces[al][k];
-                ft[(6 * al + 3 + k, 0)] = torques[al][k];
+                b[(6 * al + k, 0)] = forces[al][k];
+                b[(6 * al + 3 + k, 0)] = torques[al][k];
             }
         }
-        let strained = eps5.iter().any(|&e| e != 0.0);
-        if strained {
+        if eps5.iter().any(|&e| e != 0.0) {
             for lp in &self.lub {
                 let fe = pair_fe_strain(&lp.sc, lp.d, &flow.strain);
                 for (k, v) in fe.iter().enumerate() {
-                    ft[(pair_to_global(lp.p, lp.q, k).1, 0)] += v;
+                    b[(pair_to_global(lp.p, lp.q, k).1, 0)] += v;
+                }
+            }
+            for (k, &e) in eps5.iter().enumerate() {
+                if e != 0.0 {
+                    for i in 0..n6 {
+                        b[(i, 0)] += e * self.rfe_inf[(i, k)];
+                    }
                 }
             }
         }
-        // c0 = Sc ft − Xᵀ L₁₁⁻¹ ε  (= Sc [(F,T) + R_FE ε])
-        let mut c0 = Mat::<f64>::zeros(n6, 1);
-        faer::linalg::matmul::matmul(
-            c0.as_mut(),
-            Accum::Replace,
-            self.sc.as_ref(),
-            ft.as_ref(),
-            1.0,
-            par,
-        );
-        if strained {
-            let t = self.l11_inv_eps(eps5);
-            faer::linalg::matmul::matmul(
-                c0.as_mut(),
-                Accum::Add,
-                self.x.as_ref().transpose(),
-                t.as_ref(),
-                -1.0,
+        // Cholesky reads the lower triangle only: symmetric K (to rounding) or LU.
+        let symmetric = stiffness.iter().all(|st| {
+            let scale = st.k.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+            (0..3).all(|i| (0..i).all(|j| (st.k[i][j] - st.k[j][i]).abs() <= 1e-13 * scale))
+        });
+        let mut abuf = self.with_stiffness(stiffness, true);
+        let mut v = b.clone();
+        let chol = if !symmetric {
+            Err(llt::factor::LltError::NonPositivePivot { index: 0 })
+        } else {
+            llt::factor::cholesky_in_place(
+                abuf.as_mut(),
+                Default::default(),
                 par,
+                MemStack::new(&mut MemBuffer::new(
+                    llt::factor::cholesky_in_place_scratch::<f64>(n6, par, Default::default()),
+                )),
+                Default::default(),
+            )
+        };
+        if chol.is_ok() {
+            llt::solve::solve_in_place_with_conj(
+                abuf.as_ref(),
+                faer::Conj::No,
+                v.as_mut(),
+                vec_par,
+                MemStack::new(&mut MemBuffer::new(StackReq::EMPTY)),
             );
-        }
-        let has_far = self.lub.iter().any(|lp| !lp.near);
-        for all_pairs in [false, true] {
-            let mut gbuf = self.build_g(stiffness, all_pairs);
+        } else {
+            // Indefinite R_FU + K (a steep attractive stiffness) or asymmetric K: LU with
+            // partial pivoting.
+            drop(abuf);
+            let mut gbuf = self.with_stiffness(stiffness, false);
             let mut g = gbuf.as_mut();
             let mut perm = vec![0usize; n6];
             let mut perm_inv = vec![0usize; n6];
@@ -711,132 +683,24 @@ impl Resistance {
                 Default::default(),
             );
             let g = g.into_const();
-            // Single-vector triangular solves and matvecs are memory-bound: threads pay only
-            // for large systems.
-            let vec_par = if n6 >= VECTOR_PAR_MIN { par } else { Par::Seq };
-            let lu_solve = |rhs: &mut Mat<f64>, stack: &mut MemStack| {
-                plu::solve::solve_in_place_with_conj(
-                    g,
-                    g,
-                    p,
-                    faer::Conj::No,
-                    rhs.as_mut(),
-                    vec_par,
-                    stack,
-                );
-            };
-            let mut v = c0.clone();
-            lu_solve(&mut v, stack);
-            let mut converged = all_pairs || !has_far;
-            if !converged {
-                // GMRES on T V = V + G⁻¹ Sc L_far V = G⁻¹ c0 (real spectrum near 1), started
-                // from V₀ = G⁻¹ c0.
-                let far: Vec<&LubPair> = self.lub.iter().filter(|lp| !lp.near).collect();
-                let mut y = vec![0.0; n6];
-                let mut apply_t = |x: &[f64], stack: &mut MemStack| -> Vec<f64> {
-                    y.fill(0.0);
-                    for lp in &far {
-                        lub_pair_apply(lp, x, &mut y);
-                    }
-                    let mut z = Mat::<f64>::zeros(n6, 1);
-                    faer::linalg::matmul::matmul(
-                        z.as_mut(),
-                        Accum::Replace,
-                        self.sc.as_ref(),
-                        MatRef::from_column_major_slice(&y, n6, 1),
-                        1.0,
-                        vec_par,
-                    );
-                    lu_solve(&mut z, stack);
-                    (0..n6).map(|i| x[i] + z[(i, 0)]).collect()
-                };
-                let b: Vec<f64> = (0..n6).map(|i| v[(i, 0)]).collect();
-                let bnorm = b.iter().map(|e| e * e).sum::<f64>().sqrt();
-                let mut xk = b.clone();
-                let dot = |a: &[f64], c: &[f64]| a.iter().zip(c).map(|(p, q)| p * q).sum::<f64>();
-                let mut iters = 0;
-                'restart: for _ in 0..3 {
-                    let tx = apply_t(&xk, stack);
-                    let r: Vec<f64> = (0..n6).map(|i| b[i] - tx[i]).collect();
-                    let beta = dot(&r, &r).sqrt();
-                    if beta <= REFINE_TOL * bnorm {
-                        converged = true;
-                        break;
-                    }
-                    let m = REFINE_MAX_ITER;
-                    let mut basis: Vec<Vec<f64>> = vec![r.iter().map(|e| e / beta).collect()];
-                    let mut h = vec![vec![0.0; m]; m + 1];
-                    let (mut cs, mut sn) = (vec![0.0; m], vec![0.0; m]);
-                    let mut gvec = vec![0.0; m + 1];
-                    gvec[0] = beta;
-                    for j in 0..m {
-                        iters += 1;
-                        let mut w = apply_t(&basis[j], stack);
-                        for (i, vi) in basis.iter().enumerate() {
-                            h[i][j] = dot(&w, vi);
-                            for (wk, vk) in w.iter_mut().zip(vi) {
-                                *wk -= h[i][j] * vk;
-                            }
-                        }
-                        h[j + 1][j] = dot(&w, &w).sqrt();
-                        for i in 0..j {
-                            let tmp = cs[i] * h[i][j] + sn[i] * h[i + 1][j];
-                            h[i + 1][j] = -sn[i] * h[i][j] + cs[i] * h[i + 1][j];
-                            h[i][j] = tmp;
-                        }
-                        let den = (h[j][j] * h[j][j] + h[j + 1][j] * h[j + 1][j]).sqrt();
-                        if !(den.is_finite() && den > 0.0) {
-                            break 'restart;
-                        }
-                        cs[j] = h[j][j] / den;
-                        sn[j] = h[j + 1][j] / den;
-                        let hj1 = h[j + 1][j];
-                        h[j][j] = den;
-                        h[j + 1][j] = 0.0;
-                        gvec[j + 1] = -sn[j] * gvec[j];
-                        gvec[j] *= cs[j];
-                        let done = gvec[j + 1].abs() <= REFINE_TOL * bnorm;
-                        if done || j + 1 == m || hj1 == 0.0 {
-                            // back substitution and update
-                            let k = j + 1;
-                            let mut yv = vec![0.0; k];
-                            for i in (0..k).rev() {
-                                let s: f64 = (i + 1..k).map(|l| h[i][l] * yv[l]).sum();
-                                yv[i] = (gvec[i] - s) / h[i][i];
-                            }
-                            for (i, vi) in basis.iter().take(k).enumerate() {
-                                for (xe, ve) in xk.iter_mut().zip(vi) {
-                                    *xe += yv[i] * ve;
-                                }
-                            }
-                            if done || hj1 == 0.0 {
-                                converged = true;
-                                break 'restart;
-                            }
-                            continue 'restart;
-                        }
-                        basis.push(w.iter().map(|e| e / hj1).collect());
-                    }
-                }
-                LAST_REFINE_ITERS.store(iters, std::sync::atomic::Ordering::Relaxed);
-                if converged {
-                    for i in 0..n6 {
-                        v[(i, 0)] = xk[i];
-                    }
-                }
-            }
-            if converged {
-                let out: Vec<f64> = (0..n6).map(|i| v[(i, 0)]).collect();
-                if out.iter().any(|x| !x.is_finite()) {
-                    return Err(HeteroaggError::numerical(
-                        "hydrodynamic solve",
-                        "non-finite velocities (singular resistance + stiffness)",
-                    ));
-                }
-                return Ok(out);
-            }
+            plu::solve::solve_in_place_with_conj(
+                g,
+                g,
+                p,
+                faer::Conj::No,
+                v.as_mut(),
+                vec_par,
+                stack,
+            );
         }
-        unreachable!("the direct pass always returns")
+        let out: Vec<f64> = (0..n6).map(|i| v[(i, 0)]).collect();
+        if out.iter().any(|x| !x.is_finite()) {
+            return Err(HeteroaggError::numerical(
+                "hydrodynamic solve",
+                "non-finite velocities (singular resistance + stiffness)",
+            ));
+        }
+        Ok(out)
     }
 
     fn to_velocities(&self, v: &[f64], flow: &LinearFlow) -> Velocities {
@@ -1022,9 +886,10 @@ pub fn velocities(
 /// Time (seconds) of the bare dense algebra of one `velocities` call for N spheres in this
 /// formulation, on matrices of the same sizes: the Cholesky factorization of the 5N strain block
 /// M_ss, the triangular solve X = L⁻¹ M_su (5N×6N), the symmetric rank update Sc = M_uu − XᵀX
-/// (6N), and the LU factorization and solve of the 6N system (I + Sc L) V = Sc b. Everything else
-/// in a call (filling M∞, the lubrication pairs, forming I + Sc L, the far-pair iterations) is
-/// overhead on top of this floor. Uses the same parallelism rule as the solver.
+/// (6N), the inverse Sc⁻¹ (Cholesky, triangular inverse, C⁻ᵀC⁻¹; 6N), and the Cholesky
+/// factorization and solve of the 6N system R_FU V = b. Everything else in a call (filling M∞,
+/// the lubrication pairs, adding them to Sc⁻¹, the right-hand side) is overhead on top of this
+/// floor. Uses the same parallelism rule as the solver.
 pub fn time_dense_algebra(n: usize, parallel: bool) -> f64 {
     let par = dense_par(parallel, n);
     let (n5, n6) = (5 * n, 6 * n);
@@ -1038,30 +903,20 @@ pub fn time_dense_algebra(n: usize, parallel: bool) -> f64 {
     let mut l11 = Mat::<f64>::from_fn(n5, n5, spd);
     let mut x = Mat::<f64>::from_fn(n5, n6, |i, j| 0.01 / (1.0 + (i + j) as f64));
     let mut sc = Mat::<f64>::from_fn(n6, n6, spd);
-    let mut g = Mat::<f64>::from_fn(n6, n6, |i, j| spd(i, j) + 0.01 * ((i * 7 + j) % 5) as f64);
+    let mut c_inv = Mat::<f64>::zeros(n6, n6);
     let mut rhs = Mat::<f64>::ones(n6, 1);
-    let mut perm = vec![0usize; n6];
-    let mut perm_inv = vec![0usize; n6];
-    let mut mem = MemBuffer::new(
-        llt::factor::cholesky_in_place_scratch::<f64>(n5, par, Default::default())
-            .or(plu::factor::lu_in_place_scratch::<usize, f64>(
-                n6,
-                n6,
-                par,
-                Default::default(),
-            ))
-            .or(plu::solve::solve_in_place_scratch::<usize, f64>(n6, 1, par)),
-    );
-    let stack = MemStack::new(&mut mem);
-    let start = std::time::Instant::now();
-    llt::factor::cholesky_in_place(
-        l11.as_mut(),
-        Default::default(),
+    let mut mem = MemBuffer::new(llt::factor::cholesky_in_place_scratch::<f64>(
+        n6,
         par,
-        stack,
         Default::default(),
-    )
-    .expect("SPD test matrix");
+    ));
+    let stack = MemStack::new(&mut mem);
+    let chol = |a: MatMut<'_, f64>, stack: &mut MemStack| {
+        llt::factor::cholesky_in_place(a, Default::default(), par, stack, Default::default())
+            .expect("SPD test matrix");
+    };
+    let start = std::time::Instant::now();
+    chol(l11.as_mut(), stack);
     trsv::solve_lower_triangular_in_place(l11.as_ref(), x.as_mut(), par);
     faer::linalg::matmul::triangular::matmul(
         sc.as_mut(),
@@ -1074,23 +929,21 @@ pub fn time_dense_algebra(n: usize, parallel: bool) -> f64 {
         -1.0,
         par,
     );
-    let (_, p) = plu::factor::lu_in_place(
-        g.as_mut(),
-        &mut perm,
-        &mut perm_inv,
+    chol(sc.as_mut(), stack);
+    faer::linalg::triangular_inverse::invert_lower_triangular(c_inv.as_mut(), sc.as_ref(), par);
+    faer::linalg::matmul::triangular::matmul(
+        sc.as_mut(),
+        BlockStructure::TriangularLower,
+        Accum::Replace,
+        c_inv.as_ref().transpose(),
+        BlockStructure::TriangularUpper,
+        c_inv.as_ref(),
+        BlockStructure::TriangularLower,
+        1.0,
         par,
-        stack,
-        Default::default(),
     );
-    plu::solve::solve_in_place_with_conj(
-        g.as_ref(),
-        g.as_ref(),
-        p,
-        faer::Conj::No,
-        rhs.as_mut(),
-        par,
-        stack,
-    );
+    chol(sc.as_mut(), stack);
+    llt::solve::solve_in_place_with_conj(sc.as_ref(), faer::Conj::No, rhs.as_mut(), par, stack);
     let el = start.elapsed().as_secs_f64();
     std::hint::black_box((&rhs, &sc));
     el
@@ -1820,6 +1673,41 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn threaded_path_equals_sequential_above_the_threshold() {
+        // N ≥ PARALLEL_MIN_SPHERES takes the threaded M∞ fill (one evaluation per pair, shared
+        // M_su writes) and faer's parallel algebra; the result must equal the sequential one to
+        // rounding (different summation orders: 1e-9 relative).
+        let n = PARALLEL_MIN_SPHERES + 10;
+        let x = cluster(n, 5);
+        let mut st = 3u64;
+        let f = random_vectors(n, &mut st);
+        let t = random_vectors(n, &mut st);
+        let par = Resistance::assemble(&x, &HydroOptions::default()).unwrap();
+        let sq = Resistance::assemble(&x, &seq()).unwrap();
+        let (a, b) = (par.r_fu_dense(), sq.r_fu_dense());
+        let scale = (0..6 * n).map(|i| b[(i, i)].abs()).fold(0.0, f64::max);
+        for j in 0..6 * n {
+            for i in 0..6 * n {
+                assert!(
+                    (a[(i, j)] - b[(i, j)]).abs() < 1e-9 * scale,
+                    "R_FU[{i},{j}]"
+                );
+            }
+        }
+        let (vp, vs) = (
+            par.solve(&f, &t, 0.7, &[]).unwrap(),
+            sq.solve(&f, &t, 0.7, &[]).unwrap(),
+        );
+        let vmax = vs.u.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        for al in 0..n {
+            for k in 0..3 {
+                assert!((vp.u[al][k] - vs.u[al][k]).abs() < 1e-9 * vmax);
+                assert!((vp.omega[al][k] - vs.omega[al][k]).abs() < 1e-9 * vmax);
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -1873,24 +1761,19 @@ mod profile {
             let res = Resistance::assemble(&pos, &opts).unwrap();
             let t1 = t0.elapsed().as_secs_f64();
             let flow = LinearFlow::simple_shear(1.0).unwrap();
-            let t2 = std::time::Instant::now();
-            let g = res.build_g(&[], false);
-            let tg = t2.elapsed().as_secs_f64();
-            std::hint::black_box(&g);
             let t3 = std::time::Instant::now();
             let _ = res.solve_linear_flow(&f, &t, &flow, &[]).unwrap();
             let ts = t3.elapsed().as_secs_f64();
-            eprintln!(
-                "iters {}",
-                LAST_REFINE_ITERS.load(std::sync::atomic::Ordering::Relaxed)
-            );
             let mut y = vec![0.0; 6 * n];
             let v = vec![1.0; 6 * n];
             let t4 = std::time::Instant::now();
-            res.lub_apply(&v, &mut y, Some(false));
+            res.lub_apply(&v, &mut y);
             let tl = t4.elapsed().as_secs_f64();
-            let near = res.lub.iter().filter(|l| l.near).count();
-            eprintln!("assemble {t1:.4} build_g {tg:.4} solve {ts:.4} far-apply {tl:.5} pairs {} near {near} bare {:.4}", res.lub.len(), time_dense_algebra(n, true));
+            eprintln!(
+                "assemble {t1:.4} solve {ts:.4} lub-apply {tl:.5} pairs {} bare {:.4}",
+                res.lub.len(),
+                time_dense_algebra(n, true)
+            );
         }
     }
 }
