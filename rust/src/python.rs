@@ -247,7 +247,7 @@ fn py_hydro_velocities<'py>(
                 let (v, s) = res.solve_with_stresslets(&f, &t, shear_rate, &[])?;
                 Ok((v, Some(s)))
             } else {
-                Ok((res.solve(&f, &t, shear_rate, &[])?, None))
+                Ok((res.into_solve(&f, &t, shear_rate)?, None))
             }
         })
         .map_err(to_py_err)?;

@@ -72,15 +72,14 @@ pub struct Velocities {
 /// Smallest system size (6N) for which single-vector products and solves use threads.
 const VECTOR_PAR_MIN: usize = 1800;
 
-/// A pair that carries a lubrication correction: spheres p < q, unit vector d from p to q, the
-/// tapered difference scalars and their 12×12 (F,T) ← (U,Ω) block.
+/// A pair that carries a lubrication correction: spheres p < q, unit vector d from p to q and
+/// the tapered difference scalars (the 12×12 (F,T) ← (U,Ω) block is formed where it is used).
 #[derive(Debug, Clone, Copy)]
 struct LubPair {
     p: usize,
     q: usize,
     d: [f64; 3],
     sc: PairScalars,
-    fu: [[f64; 12]; 12],
 }
 
 /// Column-major dense matrix whose storage is taken from, and on drop returned to, a small
@@ -99,27 +98,6 @@ thread_local! {
 }
 
 impl PooledMat {
-    /// nrows × ncols zeros.
-    fn zeros(nrows: usize, ncols: usize) -> Self {
-        let len = nrows * ncols;
-        let reused = POOL.with(|pool| {
-            let mut pool = pool.borrow_mut();
-            let best = (0..pool.len())
-                .filter(|&i| pool[i].capacity() >= len)
-                .min_by_key(|&i| pool[i].capacity());
-            best.map(|i| pool.swap_remove(i))
-        });
-        let data = match reused {
-            Some(mut v) => {
-                v.clear();
-                v.resize(len, 0.0);
-                v
-            }
-            None => vec![0.0; len],
-        };
-        Self { data, nrows, ncols }
-    }
-
     /// nrows × ncols with unspecified (finite, stale) contents: for buffers that are
     /// overwritten before they are read.
     fn scratch(nrows: usize, ncols: usize) -> Self {
@@ -180,7 +158,8 @@ pub struct Resistance {
     l11: PooledMat,
     /// X = L₁₁⁻¹ M_su (5N×6N); M_us M_ss⁻¹ = Xᵀ L₁₁⁻¹.
     x: PooledMat,
-    /// R_FU = Sc⁻¹ + L_FU, Sc = M_uu − XᵀX (6N, full symmetric; stiffness not included).
+    /// R_FU = Sc⁻¹ + L_FU, Sc = M_uu − XᵀX (6N, symmetric: only the lower triangle is kept,
+    /// the strict upper part is stale; stiffness not included).
     r_fu: PooledMat,
     /// (M∞⁻¹)_FE applied to the five uniform strain components (6N×5).
     rfe_inf: Mat<f64>,
@@ -240,12 +219,23 @@ unsafe fn fill_column_sphere(
 ) {
     let n = positions.len();
     let at = |row: usize, col: usize| msu.ptr.add(col * msu.nrows + row);
-    for k in 0..3 {
-        muu[(6 * beta + k, k)] = SELF_A;
-        muu[(6 * beta + 3 + k, 3 + k)] = SELF_C;
+    // Self blocks: diagonal A, C, M and no strain–force coupling.
+    for j in 0..6 {
+        for i in 0..6 {
+            muu[(6 * beta + i, j)] = match (i == j, i < 3) {
+                (true, true) => SELF_A,
+                (true, false) => SELF_C,
+                _ => 0.0,
+            };
+        }
+        for b in 0..5 {
+            *at(5 * beta + b, 6 * beta + j) = 0.0;
+        }
     }
-    for b in 0..5 {
-        mss[(5 * beta + b, b)] = SELF_M;
+    for c in 0..5 {
+        for b in 0..5 {
+            mss[(5 * beta + b, c)] = if b == c { SELF_M } else { 0.0 };
+        }
     }
     for alpha in beta + 1..n {
         let r = std::array::from_fn(|k| positions[alpha][k] - positions[beta][k]);
@@ -342,7 +332,7 @@ fn mirror_lower(mut a: MatMut<'_, f64>) {
 fn lub_pair_apply(lp: &LubPair, v: &[f64], y: &mut [f64]) {
     let (op, oq) = (6 * lp.p, 6 * lp.q);
     let xv: [f64; 12] = std::array::from_fn(|k| if k < 6 { v[op + k] } else { v[oq + k - 6] });
-    for (i, row) in lp.fu.iter().enumerate() {
+    for (i, row) in pair_resistance_fu(&lp.sc, lp.d).iter().enumerate() {
         let acc = row.iter().zip(xv.iter()).map(|(a, b)| a * b).sum::<f64>();
         y[if i < 6 { op + i } else { oq + i - 6 }] += acc;
     }
@@ -383,25 +373,23 @@ impl Resistance {
         }
         let cutoff = opts.lubrication_cutoff;
         let make = |&(p, q, s, d): &(usize, usize, f64, [f64; 3])| {
-            correction_scalars(s, cutoff).map(|sc| LubPair {
-                p,
-                q,
-                d,
-                sc,
-                fu: pair_resistance_fu(&sc, d),
-            })
+            correction_scalars(s, cutoff).map(|sc| LubPair { p, q, d, sc })
         };
         let lub: Vec<LubPair> = if threaded {
             use rayon::prelude::*;
             cand.par_iter().filter_map(make).collect()
         } else {
-            cand.iter().filter_map(make).collect()
+            let mut v = Vec::with_capacity(cand.len());
+            v.extend(cand.iter().filter_map(make));
+            v
         };
 
         let (n5, n6) = (5 * n, 6 * n);
-        let mut sc = PooledMat::zeros(n6, n6);
-        let mut x = PooledMat::zeros(n5, n6);
-        let mut l11 = PooledMat::zeros(n5, n5);
+        // The fill writes every entry that is read later (lower triangles of M_uu and M_ss, all
+        // of M_su), so stale pooled contents are harmless.
+        let mut sc = PooledMat::scratch(n6, n6);
+        let mut x = PooledMat::scratch(n5, n6);
+        let mut l11 = PooledMat::scratch(n5, n5);
         assemble_mobility(positions, threaded, sc.as_mut(), x.as_mut(), l11.as_mut());
         let mut mem = MemBuffer::new(llt::factor::cholesky_in_place_scratch::<f64>(
             n6,
@@ -441,6 +429,21 @@ impl Resistance {
         .map_err(|e| {
             HeteroaggError::numerical("far-field mobility", format!("Schur complement: {e}"))
         })?;
+        // (M∞⁻¹)_FE for each uniform strain component: −Sc⁻¹ Xᵀ L₁₁⁻¹ E_k (6N×5), where
+        // E_k has e_k in every sphere's 5 strain slots; Sc⁻¹ through the factor C.
+        let mut t = Mat::<f64>::from_fn(n5, 5, |i, k| if i % 5 == k { 1.0 } else { 0.0 });
+        trsv::solve_lower_triangular_in_place(l11.as_ref(), t.as_mut(), par);
+        let mut rfe_inf = Mat::<f64>::zeros(n6, 5);
+        faer::linalg::matmul::matmul(
+            rfe_inf.as_mut(),
+            Accum::Replace,
+            x.as_ref().transpose(),
+            t.as_ref(),
+            -1.0,
+            par,
+        );
+        trsv::solve_lower_triangular_in_place(sc.as_ref(), rfe_inf.as_mut(), par);
+        trsv::solve_upper_triangular_in_place(sc.as_ref().transpose(), rfe_inf.as_mut(), par);
         {
             let mut c_inv = PooledMat::scratch(n6, n6);
             faer::linalg::triangular_inverse::invert_lower_triangular(
@@ -460,39 +463,19 @@ impl Resistance {
                 par,
             );
         }
-        mirror_lower(sc.as_mut());
-        // (M∞⁻¹)_FE for each uniform strain component: −Sc⁻¹ Xᵀ L₁₁⁻¹ E_k (6N×5), where
-        // E_k has e_k in every sphere's 5 strain slots.
-        let mut t = Mat::<f64>::from_fn(n5, 5, |i, k| if i % 5 == k { 1.0 } else { 0.0 });
-        trsv::solve_lower_triangular_in_place(l11.as_ref(), t.as_mut(), par);
-        let mut y = Mat::<f64>::zeros(n6, 5);
-        faer::linalg::matmul::matmul(
-            y.as_mut(),
-            Accum::Replace,
-            x.as_ref().transpose(),
-            t.as_ref(),
-            1.0,
-            par,
-        );
-        let mut rfe_inf = Mat::<f64>::zeros(n6, 5);
-        faer::linalg::matmul::matmul(
-            rfe_inf.as_mut(),
-            Accum::Replace,
-            sc.as_ref(),
-            y.as_ref(),
-            -1.0,
-            par,
-        );
+        // Lower triangle of R_FU = Sc⁻¹ + L_FU (blocks of the pair corrections at row sphere ≥
+        // column sphere; the diagonal blocks are symmetric).
         let mut r_fu = sc;
         for lp in &lub {
+            let fu = pair_resistance_fu(&lp.sc, lp.d);
             let sph = [lp.p, lp.q];
             for (bj, &cs) in sph.iter().enumerate() {
                 for j in 0..6 {
                     let col = &mut r_fu.data[(6 * cs + j) * n6..(6 * cs + j + 1) * n6];
-                    for (bi, &rs) in sph.iter().enumerate() {
+                    for (bi, &rs) in sph.iter().enumerate().skip(bj) {
                         let seg = &mut col[6 * rs..6 * rs + 6];
                         for i in 0..6 {
-                            seg[i] += lp.fu[6 * bi + i][6 * bj + j];
+                            seg[i] += fu[6 * bi + i][6 * bj + j];
                         }
                     }
                 }
@@ -527,7 +510,9 @@ impl Resistance {
 
     /// R_FU = (M∞⁻¹)_FU + L_FU as a dense 6N×6N matrix (layout [F₁,T₁,…] × [U₁,Ω₁,…]).
     pub fn r_fu_dense(&self) -> Mat<f64> {
-        self.r_fu.as_ref().to_owned()
+        let mut r = self.r_fu.as_ref().to_owned();
+        mirror_lower(r.as_mut());
+        r
     }
 
     fn check_stiffness(&self, stiffness: &[PairStiffness]) -> Result<()> {
@@ -568,13 +553,12 @@ impl Resistance {
     fn with_stiffness(&self, stiffness: &[PairStiffness], lower_only: bool) -> PooledMat {
         let n6 = 6 * self.n;
         let mut a = PooledMat::scratch(n6, n6);
-        if lower_only {
-            for j in 0..n6 {
-                a.data[j * n6 + j..(j + 1) * n6]
-                    .copy_from_slice(&self.r_fu.data[j * n6 + j..(j + 1) * n6]);
-            }
-        } else {
-            a.data.copy_from_slice(&self.r_fu.data);
+        for j in 0..n6 {
+            a.data[j * n6 + j..(j + 1) * n6]
+                .copy_from_slice(&self.r_fu.data[j * n6 + j..(j + 1) * n6]);
+        }
+        if !lower_only {
+            mirror_lower(a.as_mut());
         }
         let mut m = a.as_mut();
         for st in stiffness {
@@ -595,6 +579,7 @@ impl Resistance {
     }
 
     /// Solve (R_FU + K) V = (F, T) + R_FE ε for V = (U − u∞(x), Ω − ω∞) (6N).
+    /// `owned`: the buffer of `r_fu` itself, factored in place (no stiffness; one-shot solves).
     fn solve_v(
         &self,
         forces: &[[f64; 3]],
@@ -602,6 +587,7 @@ impl Resistance {
         flow: &LinearFlow,
         eps5: &[f64; 5],
         stiffness: &[PairStiffness],
+        owned: Option<PooledMat>,
     ) -> Result<Vec<f64>> {
         let n = self.n;
         check_vectors("forces", forces, n)?;
@@ -638,7 +624,11 @@ impl Resistance {
             let scale = st.k.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
             (0..3).all(|i| (0..i).all(|j| (st.k[i][j] - st.k[j][i]).abs() <= 1e-13 * scale))
         });
-        let mut abuf = self.with_stiffness(stiffness, true);
+        let one_shot = owned.is_some();
+        let mut abuf = match owned {
+            Some(buf) if stiffness.is_empty() => buf,
+            _ => self.with_stiffness(stiffness, true),
+        };
         let mut v = b.clone();
         let chol = if !symmetric {
             Err(llt::factor::LltError::NonPositivePivot { index: 0 })
@@ -661,6 +651,11 @@ impl Resistance {
                 vec_par,
                 MemStack::new(&mut MemBuffer::new(StackReq::EMPTY)),
             );
+        } else if one_shot {
+            return Err(HeteroaggError::numerical(
+                "hydrodynamic solve",
+                "resistance R_FU is not positive definite",
+            ));
         } else {
             // Indefinite R_FU + K (a steep attractive stiffness) or asymmetric K: LU with
             // partial pivoting.
@@ -728,6 +723,27 @@ impl Resistance {
         self.solve_linear_flow(forces, torques, &flow, stiffness)
     }
 
+    /// `solve` without stiffness for a configuration needed once: factors R_FU in place
+    /// instead of a copy.
+    pub fn into_solve(
+        mut self,
+        forces: &[[f64; 3]],
+        torques: &[[f64; 3]],
+        shear_rate: f64,
+    ) -> Result<Velocities> {
+        let flow = LinearFlow::simple_shear(shear_rate)?;
+        let buf = std::mem::replace(
+            &mut self.r_fu,
+            PooledMat {
+                data: Vec::new(),
+                nrows: 0,
+                ncols: 0,
+            },
+        );
+        let v = self.solve_v(forces, torques, &flow, &flow.strain5()?, &[], Some(buf))?;
+        Ok(self.to_velocities(&v, &flow))
+    }
+
     /// As `solve`, for a general linear background flow u∞ = ω∞ × x + E∞·x.
     pub fn solve_linear_flow(
         &self,
@@ -736,7 +752,7 @@ impl Resistance {
         flow: &LinearFlow,
         stiffness: &[PairStiffness],
     ) -> Result<Velocities> {
-        let v = self.solve_v(forces, torques, flow, &flow.strain5()?, stiffness)?;
+        let v = self.solve_v(forces, torques, flow, &flow.strain5()?, stiffness, None)?;
         Ok(self.to_velocities(&v, flow))
     }
 
@@ -763,7 +779,7 @@ impl Resistance {
         stiffness: &[PairStiffness],
     ) -> Result<(Velocities, Vec<[[f64; 3]; 3]>)> {
         let eps5 = flow.strain5()?;
-        let v = self.solve_v(forces, torques, flow, &eps5, stiffness)?;
+        let v = self.solve_v(forces, torques, flow, &eps5, stiffness, None)?;
         let n = self.n;
         let (n5, n6) = (5 * n, 6 * n);
         // w = (F,T) + L_FE ε − (L_FU + K) V ; s_lub = L_SE ε − L_SU V
@@ -880,7 +896,7 @@ pub fn velocities(
     shear_rate: f64,
     opts: &HydroOptions,
 ) -> Result<Velocities> {
-    Resistance::assemble(positions, opts)?.solve(forces, torques, shear_rate, &[])
+    Resistance::assemble(positions, opts)?.into_solve(forces, torques, shear_rate)
 }
 
 /// Time (seconds) of the bare dense algebra of one `velocities` call for N spheres in this
@@ -1700,6 +1716,8 @@ mod tests {
             par.solve(&f, &t, 0.7, &[]).unwrap(),
             sq.solve(&f, &t, 0.7, &[]).unwrap(),
         );
+        // The one-shot path (R_FU factored in place) is the same arithmetic as `solve`.
+        assert_eq!(velocities(&x, &f, &t, 0.7, &seq()).unwrap(), vs);
         let vmax = vs.u.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
         for al in 0..n {
             for k in 0..3 {
