@@ -71,4 +71,5 @@ def test_sd_dem_contrast_reduced():
 def test_sd_dem_contrast_full_size():
     """Paper size: N0 = 200, γ̇t up to 2·10⁴ (hours of wall time), five realizations each."""
     s05, s85 = check_contrast(200, 2e4, [1, 2, 3, 4, 5], [1, 2, 3, 4, 5])
+    print(f"\nx_A = 0.5: {s05}\nx_A = 0.85: {s85}")
     check_shielding(s05, s85)

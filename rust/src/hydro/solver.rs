@@ -167,8 +167,9 @@ pub struct Resistance {
 }
 
 /// Smallest number of spheres for which `HydroOptions::parallel` uses threads (faer's in the
-/// dense algebra, rayon in the M∞ fill and the pair set-up): below it the threading overhead exceeds the gain (measured on 2 cores:
-/// N = 100 takes 19 ms sequential against 25 ms threaded; N = 200 takes 108 ms threaded).
+/// dense algebra, rayon in the M∞ fill and the pair set-up): below it the threading overhead
+/// eats the gain (measured on 2 cores: N = 100 takes 16–18 ms with threads against 16–17 ms
+/// sequential; N = 200 takes 84–93 ms with threads against 116–121 ms sequential).
 pub const PARALLEL_MIN_SPHERES: usize = 150;
 
 /// Dense-algebra parallelism for a system of `n` spheres.
