@@ -31,5 +31,13 @@ def test_plateau_detection():
     s = np.linspace(0, 1e4, 30)
     linear = pl.DataFrame({"strain": s, "mean_size": 1 + 1e-4 * s})
     assert _plateau(linear)["levelled_off"] is False
+    assert _plateau(linear)["plateau_onset_strain"] is None
     sat = pl.DataFrame({"strain": s, "mean_size": 3 - 2 * np.exp(-s / 1e3)})
-    assert _plateau(sat)["levelled_off"] is True
+    out = _plateau(sat)
+    assert out["levelled_off"] is True
+    # rate down to 0.1 of its peak near τ ln 10 ≈ 2300 (samples every 345, window 1000)
+    assert 2000 < out["plateau_onset_strain"] < 3500
+    # wall time up to the onset: the events with strain ≤ onset
+    ev = pl.DataFrame({"strain": s, "wall_time": np.ones_like(s)})
+    expect = float((s <= out["plateau_onset_strain"]).sum())
+    assert _plateau(sat, ev)["wall_s_to_plateau"] == expect

@@ -26,6 +26,8 @@ from heteroagg import _core
 
 __all__ = [
     "ClusterStructure",
+    "growth_rate",
+    "plateau_onset",
     "SurfaceCounts",
     "analyse_clusters",
     "coordination_numbers",
@@ -439,3 +441,62 @@ class ClusterStructure:
                 self.positions, self.types, self.radius, ax=ax, phi_a=self.phi_a
             )
         raise ValueError(f"kind: expected '3d' or 'projection', got {kind!r}")
+
+
+# ------------------------------------------------------------------------------ growth kinetics
+def growth_rate(timeseries, window: float | None = None, column: str = "mean_size"):
+    """Running growth rate d⟨P⟩/d(γ̇t) of a timeseries (Fig. 5): least-squares slope of
+    ``column`` against ``strain`` over the samples in [s − window/2, s + window/2] around each
+    sample s (window in strain units; default a tenth of the strain span).
+
+    Returns ``(strain, slope)`` arrays; samples whose window holds fewer than 3 points get NaN.
+    """
+    s = np.asarray(timeseries["strain"], dtype=float)
+    p = np.asarray(timeseries[column], dtype=float)
+    if s.ndim != 1 or s.shape != p.shape or s.size < 3:
+        raise ValueError("timeseries: needs at least 3 samples of strain and " + column)
+    if np.any(np.diff(s) < 0) or not np.all(np.isfinite(s)) or not np.all(np.isfinite(p)):
+        raise ValueError("timeseries: strain must be finite and non-decreasing, values finite")
+    span = float(s[-1] - s[0])
+    w = span / 10.0 if window is None else float(window)
+    if not (w > 0 and np.isfinite(w)):
+        raise ValueError(f"window: must be finite and > 0, got {window!r}")
+    lo = np.searchsorted(s, s - w / 2, side="left")
+    hi = np.searchsorted(s, s + w / 2, side="right")
+    c = lambda v: np.concatenate(([0.0], np.cumsum(v)))  # noqa: E731
+    x0 = s - s[0]  # centred abscissa: less cancellation in the sums
+    sx, sy, sxx, sxy = c(x0), c(p), c(x0 * x0), c(x0 * p)
+    n = (hi - lo).astype(float)
+    Sx, Sy = sx[hi] - sx[lo], sy[hi] - sy[lo]
+    Sxx, Sxy = sxx[hi] - sxx[lo], sxy[hi] - sxy[lo]
+    den = n * Sxx - Sx * Sx
+    with np.errstate(invalid="ignore", divide="ignore"):
+        slope = np.where((n >= 3) & (den > 0), (n * Sxy - Sx * Sy) / den, np.nan)
+    return s, slope
+
+
+def plateau_onset(timeseries, fraction: float = 0.1, window: float | None = None,
+                  column: str = "mean_size") -> float | None:
+    """Strain γ̇t from which ⟨P⟩ has levelled off (the size stabilisation of Fig. 5): the first
+    sample after which the running growth rate (:func:`growth_rate`, same ``window``) stays at
+    or below ``fraction`` of its maximum for the rest of the run. Windows that reach past either
+    end of the run are not used. None if the rate is still above that level at the end.
+
+    For ⟨P⟩ = 1 + A(1 − e^(−s/τ)) the onset is τ ln(1/fraction) (tested).
+    """
+    if not (0.0 < fraction < 1.0):
+        raise ValueError(f"fraction: must be in (0, 1), got {fraction!r}")
+    s, slope = growth_rate(timeseries, window, column)
+    w = (s[-1] - s[0]) / 10.0 if window is None else float(window)
+    inside = (s - w / 2 >= s[0]) & (s + w / 2 <= s[-1]) & np.isfinite(slope)
+    if not np.any(inside):
+        return None
+    si, ki = s[inside], slope[inside]
+    peak = float(np.max(ki))
+    if peak <= 0:
+        return None
+    above = np.nonzero(ki > fraction * peak)[0]
+    if above.size == 0:
+        return float(si[0])
+    last = int(above[-1])
+    return None if last == si.size - 1 else float(si[last + 1])

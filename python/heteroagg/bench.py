@@ -597,17 +597,28 @@ def encounter_cost_by_size(events) -> list[dict]:
     return rows
 
 
-def _plateau(ts) -> dict:
-    """Growth of ⟨P⟩ over the first and the last third of the strain reached: d⟨P⟩/d(γ̇t)."""
+def _plateau(ts, events=None) -> dict:
+    """Growth of ⟨P⟩ over the first and the last third of the strain reached: d⟨P⟩/d(γ̇t); the
+    plateau onset (:func:`heteroagg.analysis.plateau_onset`, rate ≤ 0.1 of its peak for the rest
+    of the run) and, with the events table, the engine wall time spent up to it."""
+    from heteroagg.analysis import plateau_onset
+
     s = ts["strain"].to_numpy()
     p = ts["mean_size"].to_numpy()
     if len(s) < 6:
-        return {"early_slope": None, "late_slope": None, "levelled_off": None}
+        return {"early_slope": None, "late_slope": None, "levelled_off": None,
+                "plateau_onset_strain": None, "wall_s_to_plateau": None}
     n = len(s) // 3
     early = float(np.polyfit(s[:n], p[:n], 1)[0])
     late = float(np.polyfit(s[-n:], p[-n:], 1)[0])
+    onset = plateau_onset(ts)
+    wall = None
+    if onset is not None and events is not None and events.height:
+        sel = events["strain"].to_numpy() <= onset
+        wall = float(events["wall_time"].to_numpy()[sel].sum())
     return {"early_slope": early, "late_slope": late,
-            "levelled_off": bool(late < 0.1 * early)}
+            "levelled_off": bool(late < 0.1 * early),
+            "plateau_onset_strain": onset, "wall_s_to_plateau": wall}
 
 
 def bench_population(n_particles: int = 200, x_a: float = 0.85, budget_s: float = 720.0,
@@ -660,7 +671,7 @@ def bench_population(n_particles: int = 200, x_a: float = 0.85, budget_s: float 
             "extrapolated_wall_s_to_strain_end": (
                 None if wall_per_strain is None
                 else float(cum[-1] + wall_per_strain * max(strain_end - strain, 0.0))),
-            **_plateau(ts),
+            **_plateau(ts, ev),
         }
         out["by_size"] = encounter_cost_by_size(ev)
     pcfg = SimulationConfig(x_a=x_a, n_particles=parallel_particles,

@@ -1,0 +1,57 @@
+"""Growth-rate and plateau-onset helpers on curves with known answers."""
+
+import numpy as np
+import polars as pl
+import pytest
+from heteroagg.analysis import growth_rate, plateau_onset
+
+
+def saturating(tau=5000.0, amp=1.5, s_end=60000.0, n=3001):
+    s = np.linspace(0.0, s_end, n)
+    return pl.DataFrame({"strain": s, "mean_size": 1.0 + amp * (1.0 - np.exp(-s / tau))})
+
+
+def test_growth_rate_of_a_straight_line_is_its_slope():
+    s = np.linspace(0, 1e4, 101)
+    s_, k = growth_rate({"strain": s, "mean_size": 1.0 + 3e-5 * s}, window=2000.0)
+    assert np.allclose(k[np.isfinite(k)], 3e-5, rtol=1e-9)
+    assert np.isfinite(k).sum() > 90
+
+
+def test_growth_rate_of_the_exponential_matches_its_derivative():
+    ts = saturating()
+    s, k = growth_rate(ts, window=200.0)
+    exact = 1.5 / 5000.0 * np.exp(-s / 5000.0)
+    inner = (s > 200) & (s < 59800)
+    # Window 200 ≪ τ: the least-squares slope equals the derivative to O((w/τ)²) ≈ 1e-4.
+    assert np.allclose(k[inner], exact[inner], rtol=2e-3)
+
+
+@pytest.mark.parametrize("fraction", [0.1, 0.05])
+def test_plateau_onset_is_tau_ln_inverse_fraction(fraction):
+    ts = saturating()
+    onset = plateau_onset(ts, fraction=fraction, window=200.0)
+    # The peak rate is the one of the first full window, centred at s = w/2 = 100:
+    # k0 e^(−100/τ); the rate falls to `fraction` of it at τ ln(1/fraction) + 100. Sample
+    # spacing 20, and the window slope differs from the derivative by O((w/τ)²): ±25.
+    expect = 5000.0 * np.log(1.0 / fraction) + 100.0
+    assert onset == pytest.approx(expect, abs=25.0)
+
+
+def test_plateau_onset_none_while_still_growing():
+    s = np.linspace(0, 1e4, 201)
+    assert plateau_onset({"strain": s, "mean_size": 1.0 + 1e-4 * s}) is None
+    # a staircase that keeps rising does not level off either
+    rng = np.random.default_rng(1)
+    steps = np.cumsum(rng.random(201) < 0.2) * 0.01
+    assert plateau_onset({"strain": s, "mean_size": 1.0 + steps + 1e-5 * s}) is None
+
+
+def test_bad_input_names_the_argument():
+    ts = saturating()
+    with pytest.raises(ValueError, match="fraction"):
+        plateau_onset(ts, fraction=1.5)
+    with pytest.raises(ValueError, match="window"):
+        growth_rate(ts, window=-1.0)
+    with pytest.raises(ValueError, match="timeseries"):
+        growth_rate({"strain": [0.0, 1.0], "mean_size": [1.0, 1.1]})
