@@ -339,6 +339,59 @@ fn lub_pair_apply(lp: &LubPair, v: &[f64], y: &mut [f64]) {
     }
 }
 
+/// Cholesky factor of the lower triangle of `a`, in place (`what` names the matrix in errors).
+fn cholesky(a: MatMut<'_, f64>, par: Par, what: &str) -> Result<()> {
+    let n = a.nrows();
+    let mut mem = MemBuffer::new(llt::factor::cholesky_in_place_scratch::<f64>(
+        n,
+        par,
+        Default::default(),
+    ));
+    llt::factor::cholesky_in_place(
+        a,
+        Default::default(),
+        par,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .map(|_| ())
+    .map_err(|e| HeteroaggError::numerical("far-field mobility", format!("{what}: {e}")))
+}
+
+/// Lower triangle of Sc − XᵀX (the Schur complement rank update), in place.
+fn schur_update(sc: MatMut<'_, f64>, x: MatRef<'_, f64>, par: Par) {
+    faer::linalg::matmul::triangular::matmul(
+        sc,
+        BlockStructure::TriangularLower,
+        Accum::Add,
+        x.transpose(),
+        BlockStructure::Rectangular,
+        x,
+        BlockStructure::Rectangular,
+        -1.0,
+        par,
+    );
+}
+
+/// Lower triangle of A⁻¹ = C⁻ᵀC⁻¹ from the Cholesky factor C stored in the lower triangle of
+/// `c`, written back into `c`.
+fn inverse_from_factor(mut c: MatMut<'_, f64>, par: Par) {
+    let n = c.nrows();
+    let mut c_inv = PooledMat::scratch(n, n);
+    faer::linalg::triangular_inverse::invert_lower_triangular(c_inv.as_mut(), c.as_ref(), par);
+    faer::linalg::matmul::triangular::matmul(
+        c.rb_mut(),
+        BlockStructure::TriangularLower,
+        Accum::Replace,
+        c_inv.as_ref().transpose(),
+        BlockStructure::TriangularUpper,
+        c_inv.as_ref(),
+        BlockStructure::TriangularLower,
+        1.0,
+        par,
+    );
+}
+
 impl Resistance {
     /// Assemble R at `positions` (radii). Errors on NaN/inf or grossly overlapping spheres
     /// (s < 1).
@@ -392,44 +445,11 @@ impl Resistance {
         let mut x = PooledMat::scratch(n5, n6);
         let mut l11 = PooledMat::scratch(n5, n5);
         assemble_mobility(positions, threaded, sc.as_mut(), x.as_mut(), l11.as_mut());
-        let mut mem = MemBuffer::new(llt::factor::cholesky_in_place_scratch::<f64>(
-            n6,
-            par,
-            Default::default(),
-        ));
-        llt::factor::cholesky_in_place(
-            l11.as_mut(),
-            Default::default(),
-            par,
-            MemStack::new(&mut mem),
-            Default::default(),
-        )
-        .map_err(|e| {
-            HeteroaggError::numerical("far-field mobility", format!("Cholesky failed: {e}"))
-        })?;
+        cholesky(l11.as_mut(), par, "Cholesky of M_ss")?;
         trsv::solve_lower_triangular_in_place(l11.as_ref(), x.as_mut(), par);
-        faer::linalg::matmul::triangular::matmul(
-            sc.as_mut(),
-            BlockStructure::TriangularLower,
-            Accum::Add,
-            x.as_ref().transpose(),
-            BlockStructure::Rectangular,
-            x.as_ref(),
-            BlockStructure::Rectangular,
-            -1.0,
-            par,
-        );
-        // Sc = C Cᵀ (lower, in place), then Sc⁻¹ = C⁻ᵀ C⁻¹ (lower) back into the same buffer.
-        llt::factor::cholesky_in_place(
-            sc.as_mut(),
-            Default::default(),
-            par,
-            MemStack::new(&mut mem),
-            Default::default(),
-        )
-        .map_err(|e| {
-            HeteroaggError::numerical("far-field mobility", format!("Schur complement: {e}"))
-        })?;
+        schur_update(sc.as_mut(), x.as_ref(), par);
+        // Sc = C Cᵀ (lower, in place); Sc⁻¹ = C⁻ᵀ C⁻¹ (lower) later into the same buffer.
+        cholesky(sc.as_mut(), par, "Schur complement")?;
         // (M∞⁻¹)_FE for each uniform strain component: −Sc⁻¹ Xᵀ L₁₁⁻¹ E_k (6N×5), where
         // E_k has e_k in every sphere's 5 strain slots; Sc⁻¹ through the factor C.
         let mut t = Mat::<f64>::from_fn(n5, 5, |i, k| if i % 5 == k { 1.0 } else { 0.0 });
@@ -445,25 +465,7 @@ impl Resistance {
         );
         trsv::solve_lower_triangular_in_place(sc.as_ref(), rfe_inf.as_mut(), par);
         trsv::solve_upper_triangular_in_place(sc.as_ref().transpose(), rfe_inf.as_mut(), par);
-        {
-            let mut c_inv = PooledMat::scratch(n6, n6);
-            faer::linalg::triangular_inverse::invert_lower_triangular(
-                c_inv.as_mut(),
-                sc.as_ref(),
-                par,
-            );
-            faer::linalg::matmul::triangular::matmul(
-                sc.as_mut(),
-                BlockStructure::TriangularLower,
-                Accum::Replace,
-                c_inv.as_ref().transpose(),
-                BlockStructure::TriangularUpper,
-                c_inv.as_ref(),
-                BlockStructure::TriangularLower,
-                1.0,
-                par,
-            );
-        }
+        inverse_from_factor(sc.as_mut(), par);
         // Lower triangle of R_FU = Sc⁻¹ + L_FU (blocks of the pair corrections at row sphere ≥
         // column sphere; the diagonal blocks are symmetric).
         let mut r_fu = sc;
@@ -631,20 +633,8 @@ impl Resistance {
             _ => self.with_stiffness(stiffness, true),
         };
         let mut v = b.clone();
-        let chol = if !symmetric {
-            Err(llt::factor::LltError::NonPositivePivot { index: 0 })
-        } else {
-            llt::factor::cholesky_in_place(
-                abuf.as_mut(),
-                Default::default(),
-                par,
-                MemStack::new(&mut MemBuffer::new(
-                    llt::factor::cholesky_in_place_scratch::<f64>(n6, par, Default::default()),
-                )),
-                Default::default(),
-            )
-        };
-        if chol.is_ok() {
+        let chol_ok = symmetric && cholesky(abuf.as_mut(), par, "R_FU + K").is_ok();
+        if chol_ok {
             llt::solve::solve_in_place_with_conj(
                 abuf.as_ref(),
                 faer::Conj::No,
@@ -920,47 +910,21 @@ pub fn time_dense_algebra(n: usize, parallel: bool) -> f64 {
     let mut l11 = Mat::<f64>::from_fn(n5, n5, spd);
     let mut x = Mat::<f64>::from_fn(n5, n6, |i, j| 0.01 / (1.0 + (i + j) as f64));
     let mut sc = Mat::<f64>::from_fn(n6, n6, spd);
-    let mut c_inv = Mat::<f64>::zeros(n6, n6);
     let mut rhs = Mat::<f64>::ones(n6, 1);
-    let mut mem = MemBuffer::new(llt::factor::cholesky_in_place_scratch::<f64>(
-        n6,
-        par,
-        Default::default(),
-    ));
-    let stack = MemStack::new(&mut mem);
-    let chol = |a: MatMut<'_, f64>, stack: &mut MemStack| {
-        llt::factor::cholesky_in_place(a, Default::default(), par, stack, Default::default())
-            .expect("SPD test matrix");
-    };
     let start = std::time::Instant::now();
-    chol(l11.as_mut(), stack);
+    cholesky(l11.as_mut(), par, "M_ss").expect("SPD test matrix");
     trsv::solve_lower_triangular_in_place(l11.as_ref(), x.as_mut(), par);
-    faer::linalg::matmul::triangular::matmul(
-        sc.as_mut(),
-        BlockStructure::TriangularLower,
-        Accum::Add,
-        x.as_ref().transpose(),
-        BlockStructure::Rectangular,
-        x.as_ref(),
-        BlockStructure::Rectangular,
-        -1.0,
+    schur_update(sc.as_mut(), x.as_ref(), par);
+    cholesky(sc.as_mut(), par, "Sc").expect("SPD test matrix");
+    inverse_from_factor(sc.as_mut(), par);
+    cholesky(sc.as_mut(), par, "R_FU").expect("SPD test matrix");
+    llt::solve::solve_in_place_with_conj(
+        sc.as_ref(),
+        faer::Conj::No,
+        rhs.as_mut(),
         par,
+        MemStack::new(&mut MemBuffer::new(StackReq::EMPTY)),
     );
-    chol(sc.as_mut(), stack);
-    faer::linalg::triangular_inverse::invert_lower_triangular(c_inv.as_mut(), sc.as_ref(), par);
-    faer::linalg::matmul::triangular::matmul(
-        sc.as_mut(),
-        BlockStructure::TriangularLower,
-        Accum::Replace,
-        c_inv.as_ref().transpose(),
-        BlockStructure::TriangularUpper,
-        c_inv.as_ref(),
-        BlockStructure::TriangularLower,
-        1.0,
-        par,
-    );
-    chol(sc.as_mut(), stack);
-    llt::solve::solve_in_place_with_conj(sc.as_ref(), faer::Conj::No, rhs.as_mut(), par, stack);
     let el = start.elapsed().as_secs_f64();
     std::hint::black_box((&rhs, &sc));
     el
