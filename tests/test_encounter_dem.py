@@ -118,6 +118,21 @@ def test_bad_types_and_options(phys):
         DemOptions(tol=-1.0)
     with pytest.raises(ValueError, match="integrator"):
         DemOptions(integrator="rk4")
+    for bad in (0.0, -5.0, float("nan")):
+        with pytest.raises(ValueError, match="max_wall_s"):
+            DemOptions(max_wall_s=bad)
+
+
+def test_no_wall_clock_limit_gives_the_same_encounter(phys):
+    # math.inf switches the per-encounter wall-clock limit off (the Monte Carlo's setting); a
+    # limit that is not reached changes nothing, one that is reached raises, naming it.
+    pi, pj = _pair(0.3, 0.6)
+    r_inf = simulate_encounter(pi, pj, "A", "B", phys, DemOptions(max_wall_s=float("inf")))
+    r_def = simulate_encounter(pi, pj, "A", "B", phys)
+    assert r_inf.outcome == r_def.outcome and r_inf.steps == r_def.steps
+    np.testing.assert_array_equal(r_inf.positions_j, r_def.positions_j)
+    with pytest.raises(ha.HeteroaggError, match="wall-clock limit"):
+        simulate_encounter(pi, pj, "A", "B", phys, DemOptions(max_wall_s=1e-9))
 
 
 def test_numerical_failure_raises_heteroagg_error(phys):

@@ -41,7 +41,9 @@ class DemOptions:
     contact_gap : two particles are in contact when h <= contact_gap (m), SPEC §3.
     restructure_strain : strain integrated after the first contact (SPEC §4).
     max_strain : strain limit without contact (timeout, counted as missed).
-    max_steps : limit on step attempts; max_wall_s : wall-clock limit per encounter (s).
+    max_steps : limit on step attempts; max_wall_s : wall-clock limit per encounter (s;
+        ``math.inf`` for none — the Monte Carlo uses none, so its results do not depend on the
+        machine's speed).
     force_cut : forces are dropped where |F| < force_cut·|F(0)| (SPEC §3.4).
     """
 
@@ -83,11 +85,13 @@ class DemOptions:
             "closure_guard",
             "overlap_tolerance",
             "max_strain",
-            "max_wall_s",
         ):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name}: must be a finite number > 0, got {v!r}")
+        if not (isinstance(self.max_wall_s, (int, float)) and self.max_wall_s > 0):
+            raise ValueError(f"max_wall_s: must be > 0 (math.inf for no limit), "
+                             f"got {self.max_wall_s!r}")
         if not 0 < self.closure_fraction < 1:
             raise ValueError(f"closure_fraction: must lie in (0, 1), got {self.closure_fraction}")
         if not 0 < self.force_cut < 1:

@@ -383,6 +383,9 @@ impl SdDem {
             closure_guard: 1e-9 / a,
             overlap_tolerance: 5e-9 / a,
             gap_floor: delta / a,
+            // Same seed, same result on any machine: no wall-clock limit inside an encounter
+            // (an 80 + 1 sphere encounter takes minutes); `max_steps` bounds it.
+            max_wall_s: f64::INFINITY,
             ..DemOptions::default()
         };
         SdDem::new(
@@ -530,6 +533,9 @@ mod tests {
         assert_eq!(m.shear_rate, 50.0);
         assert_eq!(m.dem.restructure_strain, 4.0);
         assert!((m.dem.gap_floor - 2e-4).abs() < 1e-15);
+        // No machine-dependent wall-clock limit inside a Monte Carlo encounter.
+        assert_eq!(m.dem.max_wall_s, f64::INFINITY);
+        assert!(m.dem.validate().is_ok());
         assert_eq!(crate::mc::EncounterModel::name(&m), "sd-dem");
     }
 

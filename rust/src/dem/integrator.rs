@@ -102,7 +102,9 @@ pub struct DemOptions {
     pub max_strain: f64,
     /// Hard limit on attempted steps (never hangs).
     pub max_steps: u64,
-    /// Wall-clock limit per encounter (s).
+    /// Wall-clock limit per encounter (s); `f64::INFINITY` for none. A finite limit makes the
+    /// outcome depend on the machine's speed, so the Monte Carlo uses none (its guard is the
+    /// deterministic `max_steps`).
     pub max_wall_s: f64,
 }
 
@@ -148,7 +150,15 @@ impl DemOptions {
         pos("closure_guard", self.closure_guard)?;
         pos("overlap_tolerance", self.overlap_tolerance)?;
         pos("max_strain", self.max_strain)?;
-        pos("max_wall_s", self.max_wall_s)?;
+        if !(self.max_wall_s > 0.0) {
+            return Err((
+                "max_wall_s",
+                format!(
+                    "must be > 0 (infinity for no limit), got {}",
+                    self.max_wall_s
+                ),
+            ));
+        }
         if !(self.closure_fraction > 0.0 && self.closure_fraction < 1.0) {
             return Err((
                 "closure_fraction",
