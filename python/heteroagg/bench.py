@@ -379,32 +379,26 @@ def compact_cluster(n, seed=0, min_gap=1e-3, max_gap=0.3):
     return pos
 
 
-def _median_call(fn, repeats):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
-
-
 def bench_hydro(sizes, repeats, parallel=True, seed=1):
-    """Rows (N, lubricated pairs, t_call, t_dense, ratio) and peak RSS (MiB) after the run."""
+    """Rows (N, smallest gap, t_call, t_dense) and peak RSS (MiB) after the run.
+
+    The full call and the bare dense algebra are timed alternately (call, floor, call, ...), so
+    that the drift of a shared machine's speed affects both medians alike."""
     rows = []
     for n in sizes:
         x = compact_cluster(n, seed=seed)
         rng = np.random.default_rng(seed + n)
         f = rng.normal(size=(n, 3))
         hydro.velocities(x, forces=f, shear_rate=1.0, parallel=parallel)  # warm-up (tables)
-        t_call = _median_call(
-            lambda x=x, f=f: hydro.velocities(x, forces=f, shear_rate=1.0, parallel=parallel),
-            repeats,
-        )
-        t_dense = statistics.median(
-            _core.hydro_time_dense_algebra(n, parallel) for _ in range(repeats)
-        )
+        calls, dense = [], []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            hydro.velocities(x, forces=f, shear_rate=1.0, parallel=parallel)
+            calls.append(time.perf_counter() - t0)
+            dense.append(_core.hydro_time_dense_algebra(n, parallel))
         d = np.linalg.norm(x[:, None] - x[None], axis=-1)[np.triu_indices(n, 1)]
-        rows.append((n, float(d.min()) - 2.0 if n > 1 else float("nan"), t_call, t_dense))
+        rows.append((n, float(d.min()) - 2.0 if n > 1 else float("nan"),
+                     statistics.median(calls), statistics.median(dense)))
     peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return rows, peak_mib
 
