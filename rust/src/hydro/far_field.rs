@@ -77,7 +77,9 @@ pub(crate) fn cross3(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
     ]
 }
 
-/// 5×5 combination x Π⁰ + y Π¹ + z Π² on axis e, in the 5-basis.
+/// 5×5 combination x Π⁰ + y Π¹ + z Π² on axis e, in the 5-basis, with
+/// Π⁰_bc = 3/2 q_b q_c, Π¹_bc = 2 w_b·w_c − 2 q_b q_c, Π² = I − Π⁰ − Π¹; i.e.
+/// z δ_bc + (3/2 x − 2y + z/2) q_b q_c + 2(y − z) w_b·w_c (symmetric: 15 entries evaluated).
 pub(crate) fn projector_combination(
     w: &[[f64; 3]; 5],
     q: &[f64; 5],
@@ -85,14 +87,16 @@ pub(crate) fn projector_combination(
     y: f64,
     z: f64,
 ) -> [[f64; 5]; 5] {
+    let cq = 1.5 * x - 2.0 * y + 0.5 * z;
+    let cw = 2.0 * (y - z);
     let mut m = [[0.0; 5]; 5];
     for b in 0..5 {
-        for c in 0..5 {
-            let p0 = 1.5 * q[b] * q[c];
-            let p1 = 2.0 * dot3(&w[b], &w[c]) - 2.0 * q[b] * q[c];
-            let p2 = if b == c { 1.0 } else { 0.0 } - p0 - p1;
-            m[b][c] = x * p0 + y * p1 + z * p2;
+        for c in 0..=b {
+            let v = cq * q[b] * q[c] + cw * dot3(&w[b], &w[c]);
+            m[b][c] = v;
+            m[c][b] = v;
         }
+        m[b][b] += z;
     }
     m
 }
