@@ -150,7 +150,7 @@ impl DemOptions {
         pos("closure_guard", self.closure_guard)?;
         pos("overlap_tolerance", self.overlap_tolerance)?;
         pos("max_strain", self.max_strain)?;
-        if !(self.max_wall_s > 0.0) {
+        if self.max_wall_s.is_nan() || self.max_wall_s <= 0.0 {
             return Err((
                 "max_wall_s",
                 format!(
