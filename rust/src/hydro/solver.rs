@@ -358,6 +358,17 @@ fn cholesky(a: MatMut<'_, f64>, par: Par, what: &str) -> Result<()> {
     .map_err(|e| HeteroaggError::numerical("far-field mobility", format!("{what}: {e}")))
 }
 
+/// Solve A x = b in place from the Cholesky factor of A (lower triangle of `factor`).
+fn cholesky_solve(factor: MatRef<'_, f64>, rhs: MatMut<'_, f64>, par: Par) {
+    llt::solve::solve_in_place_with_conj(
+        factor,
+        faer::Conj::No,
+        rhs,
+        par,
+        MemStack::new(&mut MemBuffer::new(StackReq::EMPTY)),
+    );
+}
+
 /// Lower triangle of Sc − XᵀX (the Schur complement rank update), in place.
 fn schur_update(sc: MatMut<'_, f64>, x: MatRef<'_, f64>, par: Par) {
     faer::linalg::matmul::triangular::matmul(
@@ -635,13 +646,7 @@ impl Resistance {
         let mut v = b.clone();
         let chol_ok = symmetric && cholesky(abuf.as_mut(), par, "R_FU + K").is_ok();
         if chol_ok {
-            llt::solve::solve_in_place_with_conj(
-                abuf.as_ref(),
-                faer::Conj::No,
-                v.as_mut(),
-                vec_par,
-                MemStack::new(&mut MemBuffer::new(StackReq::EMPTY)),
-            );
+            cholesky_solve(abuf.as_ref(), v.as_mut(), vec_par);
         } else if one_shot {
             return Err(HeteroaggError::numerical(
                 "hydrodynamic solve",
@@ -918,13 +923,7 @@ pub fn time_dense_algebra(n: usize, parallel: bool) -> f64 {
     cholesky(sc.as_mut(), par, "Sc").expect("SPD test matrix");
     inverse_from_factor(sc.as_mut(), par);
     cholesky(sc.as_mut(), par, "R_FU").expect("SPD test matrix");
-    llt::solve::solve_in_place_with_conj(
-        sc.as_ref(),
-        faer::Conj::No,
-        rhs.as_mut(),
-        par,
-        MemStack::new(&mut MemBuffer::new(StackReq::EMPTY)),
-    );
+    cholesky_solve(sc.as_ref(), rhs.as_mut(), par);
     let el = start.elapsed().as_secs_f64();
     std::hint::black_box((&rhs, &sc));
     el
