@@ -18,6 +18,8 @@ from typing import Any
 import numpy as np
 import polars as pl
 
+from heteroagg.plots_mc import _as_list
+
 __all__ = [
     "DEFAULT_SIZE_BINS",
     "binned_structure",
@@ -45,15 +47,6 @@ def _pyplot():
     from heteroagg.plots import _pyplot as p
 
     return p()
-
-
-def _as_list(results: Any) -> list:
-    if hasattr(results, "timeseries"):
-        return [results]
-    out = list(results)
-    if not out:
-        raise ValueError("results: expected at least one SimulationResult")
-    return out
 
 
 # ------------------------------------------------------------------------------ loading
