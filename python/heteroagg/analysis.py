@@ -482,7 +482,8 @@ def plateau_onset(timeseries, fraction: float = 0.1, window: float | None = None
     or below ``fraction`` of its maximum for the rest of the run. Windows that reach past either
     end of the run are not used. None if the rate is still above that level at the end.
 
-    For ⟨P⟩ = 1 + A(1 − e^(−s/τ)) the onset is τ ln(1/fraction) (tested).
+    For ⟨P⟩ = 1 + A(1 − e^(−s/τ)) the onset is τ ln(1/fraction) + window/2: the peak rate is
+    that of the first full window, centred at window/2 (tested).
     """
     if not (0.0 < fraction < 1.0):
         raise ValueError(f"fraction: must be in (0, 1), got {fraction!r}")
