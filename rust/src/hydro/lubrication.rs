@@ -111,6 +111,16 @@ pub fn correction_scalars(s: f64, cutoff: f64) -> Option<PairScalars> {
     Some(PairScalars::from_array(std::array::from_fn(|k| w * d[k])))
 }
 
+/// The 3×3 block b ε_ijk n_k (the Y^B coupling of torque and translation).
+#[inline]
+fn eps_dot(b: f64, n: &[f64; 3]) -> [[f64; 3]; 3] {
+    [
+        [0.0, b * n[2], -b * n[1]],
+        [-b * n[2], 0.0, b * n[0]],
+        [b * n[1], -b * n[0], 0.0],
+    ]
+}
+
 /// 22×22 two-sphere resistance matrix in the pair ordering [U₁,Ω₁,U₂,Ω₂ | E₁,E₂]
 /// (`far_field::pair_index`) for scalars `sc` and unit vector `d` from sphere 1 to sphere 2:
 /// (F^p, T^p, S^p) = R (U − u∞, Ω − ω∞, −E∞). Tensor forms of `fts_assembly.md` §3.2 projected on
@@ -147,11 +157,7 @@ pub fn pair_resistance(sc: &PairScalars, d: [f64; 3]) -> [[f64; 22]; 22] {
             }
             // B (T_row ← U_col) = 4π Y^B ε_ijk n_k
             let bb = kb * yb;
-            let bmat = [
-                [0.0, bb * n[2], -bb * n[1]],
-                [-bb * n[2], 0.0, bb * n[0]],
-                [bb * n[1], -bb * n[0], 0.0],
-            ];
+            let bmat = eps_dot(bb, &n);
             for i in 0..3 {
                 for j in 0..3 {
                     r[ri(3 + i)][ci(j)] = bmat[i][j];
@@ -203,11 +209,7 @@ pub fn pair_resistance_fu(sc: &PairScalars, d: [f64; 3]) -> [[f64; 12]; 12] {
                 }
             }
             let bb = kb * yb;
-            let bmat = [
-                [0.0, bb * n[2], -bb * n[1]],
-                [-bb * n[2], 0.0, bb * n[0]],
-                [bb * n[1], -bb * n[0], 0.0],
-            ];
+            let bmat = eps_dot(bb, &n);
             for i in 0..3 {
                 for j in 0..3 {
                     r[ri + 3 + i][ci + j] = bmat[i][j];

@@ -1040,6 +1040,19 @@ mod tests {
         (v, s5)
     }
 
+    /// full[(11N layout)] += the 22×22 pair matrix r of spheres p < q (F,T rows first, then S).
+    fn add_pair_dense(full: &mut Mat<f64>, n: usize, p: usize, q: usize, r: &[[f64; 22]; 22]) {
+        let g = |k: usize| match pair_to_global(p, q, k) {
+            (true, i) => i,
+            (false, i) => 6 * n + i,
+        };
+        for i in 0..22 {
+            for j in 0..22 {
+                full[(g(i), g(j))] += r[i][j];
+            }
+        }
+    }
+
     fn shear5(g: f64) -> [f64; 5] {
         sym_to_v5(&[[0.0, 0.0, 0.0], [0.0, 0.0, g / 2.0], [0.0, g / 2.0, 0.0]])
     }
@@ -1057,16 +1070,7 @@ mod tests {
                 let dx: [f64; 3] = std::array::from_fn(|k| x[q][k] - x[p][k]);
                 let s = dx.iter().map(|v| v * v).sum::<f64>().sqrt();
                 if let Some(sc) = super::super::lubrication::correction_scalars(s, 2e-4) {
-                    let r = pair_resistance(&sc, unit(dx));
-                    let g = |k: usize| match pair_to_global(p, q, k) {
-                        (true, i) => i,
-                        (false, i) => 6 * n + i,
-                    };
-                    for i in 0..22 {
-                        for j in 0..22 {
-                            full[(g(i), g(j))] += r[i][j];
-                        }
-                    }
+                    add_pair_dense(&mut full, n, p, q, &pair_resistance(&sc, unit(dx)));
                 }
             }
         }
@@ -1288,16 +1292,7 @@ mod tests {
                 let s = dx.iter().map(|v| v * v).sum::<f64>().sqrt();
                 let sc = super::super::lubrication::correction_scalars(s, opts.lubrication_cutoff)
                     .unwrap();
-                let r = pair_resistance(&sc, unit(dx));
-                let g = |k: usize| match pair_to_global(p, q, k) {
-                    (true, i) => i,
-                    (false, i) => 6 * n + i,
-                };
-                for i in 0..22 {
-                    for j in 0..22 {
-                        full[(g(i), g(j))] += r[i][j];
-                    }
-                }
+                add_pair_dense(&mut full, n, p, q, &pair_resistance(&sc, unit(dx)));
             }
         }
         let ev = full.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
