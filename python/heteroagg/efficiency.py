@@ -7,7 +7,8 @@ x, y ∈ (0, ζ·2a) (the quadrant x > 0, y > 0). Every node is one DEM encounte
     η = Σ_aggregated y_k ΔA / ∫_Smol y dS,   ∫_Smol y dS = (2a)³/3,
 
 with timeouts counted as missed. Nodes run in parallel on a rayon pool inside the engine (the GIL
-is released); the map is evaluated in chunks so Ctrl-C and progress reporting work between them.
+is released); the map is evaluated in chunks for progress reporting, and Ctrl-C stops it within
+one DEM step.
 Results do not depend on the number of threads.
 
 Units: surface potentials in volts (SI); table coordinates x, y in particle radii.

@@ -10,8 +10,10 @@ Checkpoints are the engine's own checksummed binary format (no pickle), written 
 a resumed run is bit-for-bit the uninterrupted one (except the informative ``wall_time``
 column of the events). The engine runs in chunks (``Simulation.chunk_events`` encounters or
 ``Simulation.chunk_seconds`` of wall time, at least one encounter) with the GIL released;
-Ctrl-C, progress updates and periodic checkpoints are handled between chunks, so an
-interrupt waits for the encounter in progress to finish.
+progress updates and periodic checkpoints are handled between chunks. Ctrl-C is honoured
+within one DEM step (the calling thread polls for signals every 50 ms while the engine works):
+the encounter in progress is discarded, the checkpoint holds the state after the last
+completed encounter, and resuming re-runs the discarded encounter exactly.
 """
 
 from __future__ import annotations

@@ -10,6 +10,9 @@ pub enum HeteroaggError {
     InvalidInput { field: String, message: String },
     /// Numerical failure (NaN, step-size collapse, overlap blow-up, failed factorization).
     Numerical { context: String, message: String },
+    /// Stopped on request (see [`crate::interrupt::Interrupt`]); the state is as before the
+    /// unit of work that was in progress.
+    Interrupted,
 }
 
 impl HeteroaggError {
@@ -32,6 +35,7 @@ impl fmt::Display for HeteroaggError {
         match self {
             Self::InvalidInput { field, message } => write!(f, "{field}: {message}"),
             Self::Numerical { context, message } => write!(f, "{context}: {message}"),
+            Self::Interrupted => write!(f, "interrupted"),
         }
     }
 }

@@ -13,6 +13,7 @@ pub mod dem;
 pub mod error;
 pub mod geometry;
 pub mod hydro;
+pub mod interrupt;
 pub mod mc;
 
 #[cfg(feature = "python")]

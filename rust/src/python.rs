@@ -3,13 +3,16 @@
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::mpsc;
+use std::time::Duration;
 
 use crate::colloid::{self, ColloidParams};
 use crate::hydro::solver::{self, HydroOptions, Resistance};
 use crate::hydro::two_sphere::{self, PairScalars};
+use crate::interrupt::Interrupt;
 use crate::HeteroaggError;
 
 mod dem;
@@ -33,7 +36,55 @@ pub(crate) fn to_py_err(e: HeteroaggError) -> PyErr {
     match e {
         HeteroaggError::InvalidInput { .. } => PyValueError::new_err(e.to_string()),
         HeteroaggError::Numerical { .. } => PyHeteroaggError::new_err(e.to_string()),
+        HeteroaggError::Interrupted => PyKeyboardInterrupt::new_err("interrupted"),
     }
+}
+
+/// Poll interval for pending Python signals during a long call.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// Run `work` with the GIL released and Ctrl-C honoured while it runs: the work runs on a
+/// scoped worker thread while this thread checks for pending signals every 50 ms. When a signal
+/// handler raises (KeyboardInterrupt), `interrupt` is requested, the worker stops within one
+/// DEM step or encounter, the token is cleared and the Python exception is returned.
+pub(crate) fn detach_interruptible<T, F>(
+    py: Python<'_>,
+    interrupt: &Interrupt,
+    work: F,
+) -> PyResult<T>
+where
+    T: Send,
+    F: FnOnce() -> T + Send,
+{
+    std::thread::scope(|scope| {
+        let (tx, mut rx) = mpsc::channel::<()>();
+        let worker = std::thread::Builder::new()
+            .name("heteroagg-worker".into())
+            .stack_size(16 << 20)
+            .spawn_scoped(scope, move || {
+                let out = work();
+                let _ = tx.send(());
+                out
+            })
+            .map_err(|e| PyHeteroaggError::new_err(format!("cannot start a worker thread: {e}")))?;
+        loop {
+            let rx = &mut rx;
+            let waited = py.detach(move || rx.recv_timeout(SIGNAL_POLL));
+            if !matches!(waited, Err(mpsc::RecvTimeoutError::Timeout)) {
+                break;
+            }
+            if let Err(e) = py.check_signals() {
+                interrupt.request();
+                let _ = worker.join();
+                interrupt.clear();
+                return Err(e);
+            }
+        }
+        match worker.join() {
+            Ok(out) => Ok(out),
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+    })
 }
 
 // ---------------------------------------------------------------------------------------------

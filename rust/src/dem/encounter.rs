@@ -12,6 +12,7 @@ use super::integrator::{self, DemOptions, Mobility, Outcome, PairBlock, Vec3};
 use crate::colloid::ColloidParams;
 use crate::error::{HeteroaggError, Result};
 use crate::hydro::solver::{HydroOptions, PairStiffness, Resistance};
+use crate::interrupt::Interrupt;
 
 /// SD mobility (SPEC §2) at γ̇ = 1 (time unit 1/γ̇), faer sequential or parallel as configured.
 pub struct SdMobility {
@@ -190,6 +191,16 @@ impl SdDem {
     /// has reached the mirror image of its start, i.e. its centre of mass relative to that of i
     /// has travelled from z₀ to −z₀ (SPEC §4: z₀ = −sign(y)(5R_i + R_j); SPEC §5: z₀ = −10).
     pub fn encounter(&self, inp: &EncounterInput) -> Result<EncounterOutput> {
+        self.encounter_interruptible(inp, &self.dem.interrupt)
+    }
+
+    /// [`Self::encounter`] polling `interrupt` before every step: a requested stop ends the
+    /// run with `HeteroaggError::Interrupted`.
+    pub fn encounter_interruptible(
+        &self,
+        inp: &EncounterInput,
+        interrupt: &Interrupt,
+    ) -> Result<EncounterOutput> {
         let (pi, pj) = (inp.positions_i, inp.positions_j);
         let off = {
             let (ci, cj) = (com(pi), com(pj));
@@ -228,7 +239,10 @@ impl SdDem {
                 format!("types must be < {nt} (one psi per type)"),
             ));
         }
-        let od = &self.dem;
+        let od = &DemOptions {
+            interrupt: interrupt.clone(),
+            ..self.dem.clone()
+        };
         for a in pi {
             for b in pj {
                 let h = gap(*a, *b);
@@ -273,7 +287,13 @@ impl SdDem {
             dir,
             od,
         )
-        .map_err(|m| HeteroaggError::numerical(ctx, m))?;
+        .map_err(|m| {
+            if interrupt.is_requested() {
+                HeteroaggError::Interrupted
+            } else {
+                HeteroaggError::numerical(ctx, m)
+            }
+        })?;
         let mut pos = r.positions;
         let pos_j = pos.split_off(pi.len());
         Ok(EncounterOutput {
@@ -410,7 +430,7 @@ impl crate::mc::EncounterModel for SdDem {
     fn encounter(&self, input: &crate::mc::EncounterInput) -> Result<crate::mc::EncounterOutput> {
         let ti: Vec<usize> = input.types_i.iter().map(|&t| t as usize).collect();
         let tj: Vec<usize> = input.types_j.iter().map(|&t| t as usize).collect();
-        let out = SdDem::encounter(
+        let out = SdDem::encounter_interruptible(
             self,
             &EncounterInput {
                 positions_i: input.positions_i,
@@ -418,6 +438,7 @@ impl crate::mc::EncounterModel for SdDem {
                 types_i: &ti,
                 types_j: &tj,
             },
+            input.interrupt,
         )
         .map_err(|e| match e {
             HeteroaggError::Numerical { context, message } => HeteroaggError::numerical(
@@ -513,12 +534,40 @@ mod tests {
                 offset: [0.3, 0.6],
                 encounter_index: 0,
                 seed: 0,
+                interrupt: &Interrupt::new(),
             },
         )
         .unwrap();
         assert_eq!(mc.outcome, crate::mc::Outcome::Aggregated);
         assert_eq!(mc.positions.len(), 2);
         assert_eq!(mc.steps, out.steps);
+    }
+
+    /// A requested token stops the run before its next step with `Interrupted` (not a
+    /// numerical error); a cleared token lets the same encounter run as before.
+    #[test]
+    fn requested_interrupt_stops_an_encounter() {
+        let m = model(vec![0.04, -0.04]);
+        let pi = [[0.0; 3]];
+        let pj = [[0.3, 0.6, -10.0]];
+        let inp = EncounterInput {
+            positions_i: &pi,
+            positions_j: &pj,
+            types_i: &[0],
+            types_j: &[1],
+        };
+        let stop = Interrupt::new();
+        stop.request();
+        let e = m.encounter_interruptible(&inp, &stop).unwrap_err();
+        assert_eq!(e, HeteroaggError::Interrupted);
+        stop.clear();
+        let a = m.encounter_interruptible(&inp, &stop).unwrap();
+        let b = m.encounter(&inp).unwrap();
+        assert_eq!(a.outcome, Outcome::Aggregated);
+        assert_eq!(
+            (a.steps, a.positions_j.clone()),
+            (b.steps, b.positions_j.clone())
+        );
     }
 
     #[test]

@@ -20,6 +20,7 @@
 //! contact, the gap error ≤ `rtol`·(max(h,0) + `gap_floor`); the result is the locally
 //! extrapolated 2 x_Δt/2,Δt/2 − x_Δt (second order), unless `extrapolate` is off.
 
+use crate::interrupt::Interrupt;
 use std::time::Instant;
 
 /// Length (strain) of the final relaxation step of implicit runs.
@@ -106,6 +107,8 @@ pub struct DemOptions {
     /// outcome depend on the machine's speed, so the Monte Carlo uses none (its guard is the
     /// deterministic `max_steps`).
     pub max_wall_s: f64,
+    /// Stop token, polled before every attempted step.
+    pub interrupt: Interrupt,
 }
 
 impl Default for DemOptions {
@@ -127,6 +130,7 @@ impl Default for DemOptions {
             max_strain: 500.0,
             max_steps: 5_000_000,
             max_wall_s: 120.0,
+            interrupt: Interrupt::new(),
         }
     }
 }
@@ -454,6 +458,9 @@ pub fn run<M: Mobility, F: PairForce>(
                 te
             }
         };
+        if opts.interrupt.is_requested() {
+            return Err(format!("interrupted at strain {t:.6} after {steps} steps"));
+        }
         let elapsed = start.elapsed().as_secs_f64();
         if elapsed > opts.max_wall_s {
             return Err(format!(

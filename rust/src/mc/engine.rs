@@ -19,6 +19,7 @@ use super::model::{EncounterInput, EncounterModel, Outcome};
 use super::sampling::{apply, rotation_matrix, sample_offset, uniform_quaternion};
 use crate::analysis::{analyse_clusters, AnalysisOptions};
 use crate::error::{HeteroaggError, Result};
+use crate::interrupt::Interrupt;
 use crate::mc_table;
 
 /// Seed of the dart streams of snapshot `snapshot` of the realization `seed`:
@@ -456,6 +457,8 @@ pub struct Engine {
     done: Option<StopReason>,
     tables: McTables,
     session_start: Instant,
+    /// Stop token polled between and inside encounters (not part of the state).
+    interrupt: Interrupt,
 }
 
 impl Engine {
@@ -486,6 +489,7 @@ impl Engine {
             done: None,
             tables: McTables::default(),
             session_start: Instant::now(),
+            interrupt: Interrupt::new(),
             config,
             model,
         };
@@ -555,6 +559,7 @@ impl Engine {
             if let Some(r) = self.done {
                 return Ok(Status::Done(r));
             }
+            self.interrupt.check()?;
             if let Some(m) = self.config.max_encounters {
                 if self.encounters >= m {
                     self.done = Some(StopReason::MaxEncounters);
@@ -573,6 +578,19 @@ impl Engine {
             self.step()?;
             n += 1;
         }
+    }
+
+    /// The engine's stop token: [`Interrupt::request`] from another thread makes a running
+    /// [`Self::advance`] return `Err(Interrupted)` within one DEM step, with the encounter in
+    /// progress discarded (the state is that after the last completed encounter). Clear it
+    /// before advancing again.
+    pub fn interrupt(&self) -> Interrupt {
+        self.interrupt.clone()
+    }
+
+    /// Poll `interrupt` instead of the engine's own token.
+    pub fn set_interrupt(&mut self, interrupt: Interrupt) {
+        self.interrupt = interrupt;
     }
 
     /// Run the realization to its end (ignoring chunking).
@@ -696,6 +714,7 @@ impl Engine {
             offset,
             encounter_index: self.encounters,
             seed: self.config.seed,
+            interrupt: &self.interrupt,
         };
         let out = self.model.encounter(&input)?;
         let (pi, pj) = (pos_i.len(), pos_j.len());
@@ -1045,6 +1064,7 @@ impl Engine {
             done,
             tables,
             session_start: Instant::now(),
+            interrupt: Interrupt::new(),
         })
     }
 
@@ -1123,11 +1143,13 @@ fn check_model(config: &McConfig, model: &dyn EncounterModel) -> Result<()> {
 /// Run one realization per seed, in parallel on a rayon pool of `threads` threads (all cores if
 /// None); each realization is sequential, so the results do not depend on the thread count.
 /// Returns the tables and the final status of each realization, in the order of `seeds`.
+/// Every realization polls `interrupt`; a requested stop ends the call with `Err(Interrupted)`.
 pub fn run_realizations(
     config: &McConfig,
     seeds: &[u64],
     threads: Option<usize>,
     model: Arc<dyn EncounterModel>,
+    interrupt: &Interrupt,
 ) -> Result<Vec<(McTables, Status)>> {
     config.validate()?;
     if threads == Some(0) {
@@ -1149,6 +1171,7 @@ pub fn run_realizations(
                     ..config.clone()
                 };
                 let mut e = Engine::new(cfg, model.clone())?;
+                e.set_interrupt(interrupt.clone());
                 let status = e.run_to_end()?;
                 Ok((e.into_tables(), status))
             })

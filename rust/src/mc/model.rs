@@ -9,6 +9,7 @@ use std::sync::Arc;
 
 use super::aggregate::{self, dist2};
 use crate::error::{HeteroaggError, Result};
+use crate::interrupt::Interrupt;
 
 /// Outcome of one encounter (SPEC §4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -54,6 +55,8 @@ pub struct EncounterInput<'a> {
     pub encounter_index: u64,
     /// Seed of the realization.
     pub seed: u64,
+    /// Stop token the model polls during a long encounter (see [`crate::interrupt`]).
+    pub interrupt: &'a Interrupt,
 }
 
 /// Result of one encounter.
@@ -302,6 +305,7 @@ mod tests {
             offset: [0.5, 1.2],
             encounter_index: 0,
             seed: 0,
+            interrupt: &Interrupt::new(),
         };
         let out = Ballistic.encounter(&input).unwrap();
         assert_eq!(out.outcome, Outcome::Aggregated);

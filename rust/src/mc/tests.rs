@@ -1,5 +1,6 @@
 //! Engine-level tests of the Monte Carlo loop (SPEC §6).
 
+use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex};
 
 use rand::{RngExt, SeedableRng};
@@ -8,6 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use super::aggregate::{centroid, outer_radius};
 use super::*;
 use crate::error::Result;
+use crate::interrupt::Interrupt;
 
 fn ballistic_config(n: u64, seed: u64) -> McConfig {
     McConfig {
@@ -251,16 +253,28 @@ fn stops_at_strain_end_and_max_encounters() {
 fn realizations_independent_of_thread_count() {
     let cfg = ballistic_config(80, 0);
     let seeds = [4u64, 9, 17];
-    let a: Vec<McTables> = run_realizations(&cfg, &seeds, Some(1), Arc::new(Ballistic))
-        .unwrap()
-        .into_iter()
-        .map(|r| r.0)
-        .collect();
-    let b: Vec<McTables> = run_realizations(&cfg, &seeds, Some(2), Arc::new(Ballistic))
-        .unwrap()
-        .into_iter()
-        .map(|r| r.0)
-        .collect();
+    let a: Vec<McTables> = run_realizations(
+        &cfg,
+        &seeds,
+        Some(1),
+        Arc::new(Ballistic),
+        &Interrupt::new(),
+    )
+    .unwrap()
+    .into_iter()
+    .map(|r| r.0)
+    .collect();
+    let b: Vec<McTables> = run_realizations(
+        &cfg,
+        &seeds,
+        Some(2),
+        Arc::new(Ballistic),
+        &Interrupt::new(),
+    )
+    .unwrap()
+    .into_iter()
+    .map(|r| r.0)
+    .collect();
     for k in 0..seeds.len() {
         assert!(a[k].same_result(&b[k]));
         let mut e = engine(80, seeds[k]);
@@ -269,6 +283,79 @@ fn realizations_independent_of_thread_count() {
         assert!(a[k].timeseries.len() > 10);
     }
     assert!(!a[0].same_result(&a[1]));
+}
+
+/// Ballistic, except that encounter `at`, the first time it is run, behaves like a long
+/// encounter stopped by Ctrl-C: it requests the token it is given and returns what a polling
+/// model returns.
+struct InterruptedAt {
+    at: u64,
+    fired: std::sync::atomic::AtomicBool,
+}
+
+impl EncounterModel for InterruptedAt {
+    fn name(&self) -> &str {
+        "ballistic"
+    }
+    fn collision_radius(&self, positions: &[[f64; 3]]) -> f64 {
+        Ballistic.collision_radius(positions)
+    }
+    fn encounter(&self, input: &EncounterInput) -> Result<EncounterOutput> {
+        if input.encounter_index == self.at && !self.fired.swap(true, Ordering::Relaxed) {
+            input.interrupt.request();
+            input.interrupt.check()?;
+        }
+        Ballistic.encounter(input)
+    }
+}
+
+/// An interrupt inside an encounter discards that encounter: the state is the one after the
+/// previous encounter, and continuing (directly or from a checkpoint) gives the uninterrupted
+/// result bit for bit.
+#[test]
+fn interrupted_encounter_is_discarded_and_the_run_continues_exactly() {
+    let mut full = engine(80, 5);
+    full.run_to_end().unwrap();
+
+    let model = Arc::new(InterruptedAt {
+        at: 41,
+        fired: Default::default(),
+    });
+    let mut e = Engine::new(ballistic_config(80, 5), model.clone()).unwrap();
+    let err = e.advance(u64::MAX, None).unwrap_err();
+    assert_eq!(err, crate::error::HeteroaggError::Interrupted);
+    assert_eq!(e.encounters(), 41);
+    // Still requested: the engine refuses to go on until the token is cleared.
+    assert!(e.advance(1, None).is_err());
+    assert_eq!(e.encounters(), 41);
+
+    let dir = std::env::temp_dir().join(format!("heteroagg-mc-int-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("ck.bin");
+    e.save_checkpoint(&path).unwrap();
+    let mut resumed =
+        Engine::load_checkpoint(&path, Some(&ballistic_config(80, 5)), model).unwrap();
+    assert!(!resumed.interrupt().is_requested());
+    resumed.run_to_end().unwrap();
+    assert!(resumed.tables().same_result(full.tables()));
+
+    e.interrupt().clear();
+    e.run_to_end().unwrap();
+    assert!(e.tables().same_result(full.tables()));
+    assert_eq!(e.population(), full.population());
+    std::fs::remove_dir_all(&dir).unwrap();
+
+    // Parallel realizations stop on a requested token.
+    let stop = Interrupt::new();
+    stop.request();
+    let r = run_realizations(
+        &ballistic_config(40, 1),
+        &[1, 2, 3],
+        Some(2),
+        Arc::new(Ballistic),
+        &stop,
+    );
+    assert_eq!(r.err(), Some(crate::error::HeteroaggError::Interrupted));
 }
 
 /// Resume from a checkpoint written mid-run gives bit-for-bit the uninterrupted result.

@@ -8,7 +8,7 @@ use numpy::{IntoPyArray, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use super::to_py_err;
+use super::{detach_interruptible, to_py_err};
 use crate::colloid::ColloidParams;
 use crate::dem::encounter::{EncounterInput, EncounterOutput, SdDem};
 use crate::dem::{DemOptions, Integrator};
@@ -73,6 +73,7 @@ fn build_model(
         max_strain: get(options, "max_strain")?,
         max_steps: max_steps as u64,
         max_wall_s: get(options, "max_wall_s")?,
+        interrupt: Default::default(),
     };
     SdDem::new(
         colloid,
@@ -140,16 +141,15 @@ fn dem_encounter<'py>(
     let model = build_model(&params, &options, integrator, psi)?;
     let pi = to_vec3(&positions_i, "positions_i")?;
     let pj = to_vec3(&positions_j, "positions_j")?;
-    let out = py
-        .detach(|| {
-            model.encounter(&EncounterInput {
-                positions_i: &pi,
-                positions_j: &pj,
-                types_i: &types_i,
-                types_j: &types_j,
-            })
+    let out = detach_interruptible(py, &model.dem.interrupt, || {
+        model.encounter(&EncounterInput {
+            positions_i: &pi,
+            positions_j: &pj,
+            types_i: &types_i,
+            types_j: &types_j,
         })
-        .map_err(to_py_err)?;
+    })?
+    .map_err(to_py_err)?;
     output_dict(py, out)
 }
 
@@ -178,9 +178,10 @@ fn dem_two_sphere_nodes<'py>(
     }
     let model = build_model(&params, &options, integrator, vec![psi_alpha, psi_beta])?;
     let nodes: Vec<(f64, f64)> = xs.iter().copied().zip(ys.iter().copied()).collect();
-    let outs = py
-        .detach(|| model.two_sphere_nodes(&nodes, z0, threads))
-        .map_err(to_py_err)?;
+    let outs = detach_interruptible(py, &model.dem.interrupt, || {
+        model.two_sphere_nodes(&nodes, z0, threads)
+    })?
+    .map_err(to_py_err)?;
     let d = PyDict::new(py);
     d.set_item(
         "outcome",

@@ -9,7 +9,8 @@ use pyo3::conversion::FromPyObjectOwned;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use super::to_py_err;
+use super::{detach_interruptible, to_py_err};
+use crate::interrupt::Interrupt;
 use crate::mc::codec::ColumnRef;
 use crate::mc::{self, Engine, McConfig, McTables, ModelOptions, Status, StopReason};
 use crate::HeteroaggError;
@@ -190,10 +191,12 @@ impl PyMcEngine {
         max_events: u64,
         max_wall_seconds: Option<f64>,
     ) -> PyResult<&'static str> {
+        let interrupt = self.inner.interrupt();
         let engine = &mut self.inner;
-        let s = py
-            .detach(|| engine.advance(max_events, max_wall_seconds))
-            .map_err(to_py_err)?;
+        let s = detach_interruptible(py, &interrupt, || {
+            engine.advance(max_events, max_wall_seconds)
+        })?
+        .map_err(to_py_err)?;
         Ok(status_str(s))
     }
 
@@ -254,9 +257,11 @@ fn mc_run_realizations<'py>(
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let c = config_from_dict(config)?;
     let model = model_for(&c, physical_from_dict(config)?)?;
-    let results = py
-        .detach(|| mc::run_realizations(&c, &seeds, threads, model))
-        .map_err(to_py_err)?;
+    let interrupt = Interrupt::new();
+    let results = detach_interruptible(py, &interrupt, || {
+        mc::run_realizations(&c, &seeds, threads, model, &interrupt)
+    })?
+    .map_err(to_py_err)?;
     results
         .iter()
         .map(|(t, s)| {
