@@ -22,6 +22,15 @@ from _clusters import random_cluster
 from heteroagg import Simulation, SimulationConfig
 
 
+@pytest.fixture(autouse=True)
+def keyboard_interrupt_on_sigint():
+    """Python installs its KeyboardInterrupt handler only when SIGINT is not ignored at start-up
+    (a shell starts background jobs with SIGINT ignored); install it for these tests."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 def sigint_after(seconds):
     timer = threading.Timer(seconds, os.kill, args=(os.getpid(), signal.SIGINT))
     timer.start()

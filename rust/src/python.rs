@@ -350,8 +350,9 @@ mod analysis_py {
     use pyo3::prelude::*;
     use pyo3::types::PyDict;
 
-    use super::to_py_err;
+    use super::{detach_interruptible, to_py_err};
     use crate::analysis::{self, AnalysisOptions, SurfaceMethod};
+    use crate::interrupt::Interrupt;
 
     fn points(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 3]>> {
         let v = a.as_array();
@@ -588,10 +589,12 @@ mod analysis_py {
             darts,
             seed,
             include_sphere_inertia,
+            interrupt: Interrupt::new(),
         };
-        let res = py
-            .detach(|| analysis::analyse_clusters(&clusters, radius, &opts))
-            .map_err(to_py_err)?;
+        let res = detach_interruptible(py, &opts.interrupt, || {
+            analysis::analyse_clusters(&clusters, radius, &opts)
+        })?
+        .map_err(to_py_err)?;
         let d = PyDict::new(py);
         let col_u = |f: fn(&analysis::ClusterStructure) -> usize| -> Vec<u64> {
             res.iter().map(|r| f(r) as u64).collect()

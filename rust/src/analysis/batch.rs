@@ -7,6 +7,7 @@ use super::shape::{outer_radius_unchecked, radius_of_gyration_unchecked};
 use super::surface::{counts_unchecked, mean_phi, SurfaceMethod};
 use super::{validate_cluster, validate_contact_gap, TYPE_A, TYPE_B};
 use crate::error::{HeteroaggError, Result};
+use crate::interrupt::Interrupt;
 
 /// Options of [`analyse_clusters`].
 #[derive(Debug, Clone, PartialEq)]
@@ -25,6 +26,8 @@ pub struct AnalysisOptions {
     pub seed: u64,
     /// Add each sphere's own (3/5)a² to R_g² (default false: R_g of the centres).
     pub include_sphere_inertia: bool,
+    /// Stop token, polled before each cluster and each φ_A method (see [`crate::interrupt`]).
+    pub interrupt: Interrupt,
 }
 
 impl Default for AnalysisOptions {
@@ -37,6 +40,7 @@ impl Default for AnalysisOptions {
             darts: 100_000,
             seed: 0,
             include_sphere_inertia: false,
+            interrupt: Interrupt::new(),
         }
     }
 }
@@ -119,6 +123,7 @@ fn analyse_one(
     opts: &AnalysisOptions,
     cluster: u64,
 ) -> Result<ClusterStructure> {
+    opts.interrupt.check()?;
     let cl = contact_list_unchecked(pos, radius, opts.contact_gap);
     let theta = angles_from_contacts(&cl, pos, ty, radius, TYPE_B, TYPE_A);
     let (theta_mean, theta_std) = if theta.is_empty() {
@@ -132,6 +137,7 @@ fn analyse_one(
         if !on {
             return Ok(f64::NAN);
         }
+        opts.interrupt.check()?;
         // A cluster that no dart hit (possible only with very few darts) gets NaN rather than
         // failing the whole batch.
         Ok(mean_phi(&counts_unchecked(

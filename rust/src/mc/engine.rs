@@ -437,6 +437,7 @@ pub enum Status {
 }
 
 /// The Monte Carlo engine of one realization.
+#[derive(Clone)]
 pub struct Engine {
     config: McConfig,
     model: Arc<dyn EncounterModel>,
@@ -752,6 +753,11 @@ impl Engine {
             ),
         };
 
+        // A snapshot analysis can take long enough to be interrupted; the state before the
+        // commit is kept to roll the whole encounter back in that case.
+        let snapshot_due = (self.encounters + 1) % self.config.snapshot_every == 0;
+        let before = snapshot_due.then(|| self.clone());
+
         // Commit.
         let ev = &mut self.tables.events;
         ev.encounter.push(self.encounters);
@@ -814,7 +820,14 @@ impl Engine {
             self.sample();
         }
         if self.encounters % self.config.snapshot_every == 0 {
-            self.snapshot()?;
+            if let Err(e) = self.snapshot() {
+                if e == HeteroaggError::Interrupted {
+                    if let Some(b) = before {
+                        *self = b;
+                    }
+                }
+                return Err(e);
+            }
         }
         Ok(())
     }
@@ -873,6 +886,7 @@ impl Engine {
             darts: self.config.surface_darts,
             seed: snapshot_seed(self.config.seed, s),
             include_sphere_inertia: false,
+            interrupt: self.interrupt.clone(),
         };
         let structure = analyse_clusters(&input, 1.0, &opts)?;
         for (&k, st) in order.iter().zip(&structure) {

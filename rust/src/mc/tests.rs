@@ -285,11 +285,13 @@ fn realizations_independent_of_thread_count() {
     assert!(!a[0].same_result(&a[1]));
 }
 
-/// Ballistic, except that encounter `at`, the first time it is run, behaves like a long
-/// encounter stopped by Ctrl-C: it requests the token it is given and returns what a polling
-/// model returns.
+/// Ballistic, except that during encounter `at`, the first time it is run, Ctrl-C arrives: it
+/// requests the token it is given and then either returns what a polling model returns (a long
+/// encounter stopped, `in_encounter`) or completes, so that the stop lands in the work that
+/// follows (the snapshot analysis when one is due).
 struct InterruptedAt {
     at: u64,
+    in_encounter: bool,
     fired: std::sync::atomic::AtomicBool,
 }
 
@@ -303,7 +305,9 @@ impl EncounterModel for InterruptedAt {
     fn encounter(&self, input: &EncounterInput) -> Result<EncounterOutput> {
         if input.encounter_index == self.at && !self.fired.swap(true, Ordering::Relaxed) {
             input.interrupt.request();
-            input.interrupt.check()?;
+            if self.in_encounter {
+                input.interrupt.check()?;
+            }
         }
         Ballistic.encounter(input)
     }
@@ -319,6 +323,7 @@ fn interrupted_encounter_is_discarded_and_the_run_continues_exactly() {
 
     let model = Arc::new(InterruptedAt {
         at: 41,
+        in_encounter: true,
         fired: Default::default(),
     });
     let mut e = Engine::new(ballistic_config(80, 5), model.clone()).unwrap();
@@ -356,6 +361,36 @@ fn interrupted_encounter_is_discarded_and_the_run_continues_exactly() {
         &stop,
     );
     assert_eq!(r.err(), Some(crate::error::HeteroaggError::Interrupted));
+}
+
+/// An interrupt during a snapshot analysis rolls the whole encounter back (tables, population,
+/// counters), and the continued run equals the uninterrupted one.
+#[test]
+fn interrupted_snapshot_rolls_the_encounter_back() {
+    let cfg = McConfig {
+        snapshot_every: 20,
+        ..ballistic_config(80, 9)
+    };
+    let mut full = Engine::new(cfg.clone(), Arc::new(Ballistic)).unwrap();
+    full.run_to_end().unwrap();
+    let mut prefix = Engine::new(cfg.clone(), Arc::new(Ballistic)).unwrap();
+    prefix.advance(59, None).unwrap();
+
+    let model = Arc::new(InterruptedAt {
+        at: 59,
+        in_encounter: false,
+        fired: Default::default(),
+    });
+    let mut e = Engine::new(cfg, model).unwrap();
+    let err = e.advance(u64::MAX, None).unwrap_err();
+    assert_eq!(err, crate::error::HeteroaggError::Interrupted);
+    assert_eq!(e.encounters(), 59);
+    assert!(e.tables().same_result(prefix.tables()));
+    assert_eq!(e.population(), prefix.population());
+    assert_eq!(e.strain().to_bits(), prefix.strain().to_bits());
+    e.interrupt().clear();
+    e.run_to_end().unwrap();
+    assert!(e.tables().same_result(full.tables()));
 }
 
 /// Resume from a checkpoint written mid-run gives bit-for-bit the uninterrupted result.
