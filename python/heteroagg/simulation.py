@@ -11,9 +11,10 @@ a resumed run is bit-for-bit the uninterrupted one (except the informative ``wal
 column of the events). The engine runs in chunks (``Simulation.chunk_events`` encounters or
 ``Simulation.chunk_seconds`` of wall time, at least one encounter) with the GIL released;
 progress updates and periodic checkpoints are handled between chunks. Ctrl-C is honoured
-within one DEM step (the calling thread polls for signals every 50 ms while the engine works):
-the encounter in progress is discarded, the checkpoint holds the state after the last
-completed encounter, and resuming re-runs the discarded encounter exactly.
+within one DEM step or one dart view of a snapshot analysis (the calling thread polls for
+signals every 50 ms while the engine works): the encounter in progress is discarded, the
+checkpoint holds the state after the last completed encounter, and resuming re-runs the
+discarded encounter exactly.
 """
 
 from __future__ import annotations

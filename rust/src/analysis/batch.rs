@@ -138,9 +138,7 @@ fn analyse_one(
             return Ok(f64::NAN);
         }
         opts.interrupt.check()?;
-        // A cluster that no dart hit (possible only with very few darts) gets NaN rather than
-        // failing the whole batch.
-        Ok(mean_phi(&counts_unchecked(
+        let counts = counts_unchecked(
             pos,
             ty,
             radius,
@@ -149,8 +147,12 @@ fn analyse_one(
             opts.darts,
             opts.seed,
             cluster,
-        ))
-        .unwrap_or(f64::NAN))
+            &opts.interrupt,
+        );
+        opts.interrupt.check()?;
+        // A cluster that no dart hit (possible only with very few darts) gets NaN rather than
+        // failing the whole batch.
+        Ok(mean_phi(&counts).unwrap_or(f64::NAN))
     };
     let n_b = ty.iter().filter(|&&t| t == TYPE_B).count();
     Ok(ClusterStructure {
@@ -224,5 +226,25 @@ mod tests {
             super::super::surface_composition(&far, &ab, 1.0, SurfaceMethod::Paper, 1, 1, 0)
                 .is_err()
         );
+    }
+
+    /// A requested stop token ends the analysis with `Interrupted` (the skipped views are never
+    /// averaged into a result); a fresh token gives the normal result.
+    #[test]
+    fn requested_interrupt_stops_the_analysis() {
+        let ab = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0]];
+        let types = [0u8, 1];
+        let opts = AnalysisOptions {
+            orientations: 4,
+            darts: 500,
+            accessible: true,
+            ..Default::default()
+        };
+        opts.interrupt.request();
+        let e = analyse_clusters(&[(&ab, &types)], 1.0, &opts).unwrap_err();
+        assert_eq!(e, HeteroaggError::Interrupted);
+        opts.interrupt.clear();
+        let out = analyse_clusters(&[(&ab, &types)], 1.0, &opts).unwrap();
+        assert!(out[0].phi_a > 0.3 && out[0].phi_a < 0.7, "{}", out[0].phi_a);
     }
 }

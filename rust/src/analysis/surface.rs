@@ -29,6 +29,7 @@ use rayon::prelude::*;
 use super::shape::centre_of_mass;
 use super::{validate_cluster, TYPE_A};
 use crate::error::{HeteroaggError, Result};
+use crate::interrupt::Interrupt;
 
 /// Which surface the darts sample (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -307,6 +308,7 @@ pub fn surface_counts(
         darts,
         seed,
         0,
+        &Interrupt::new(),
     ))
 }
 
@@ -320,11 +322,16 @@ pub(crate) fn counts_unchecked(
     darts: u64,
     seed: u64,
     cluster: u64,
+    interrupt: &Interrupt,
 ) -> Vec<ViewCounts> {
     let r_hit = method.hit_radius(radius);
     (0..orientations)
         .into_par_iter()
         .map(|k| {
+            // After a stop request the remaining views are skipped; the caller discards them.
+            if interrupt.is_requested() {
+                return ViewCounts::default();
+            }
             let q = view_rotation(seed, cluster, k as u64);
             let mut rng = view_rng(seed, cluster, k as u64);
             let proj = project(positions, types, &q);
