@@ -253,28 +253,20 @@ fn stops_at_strain_end_and_max_encounters() {
 fn realizations_independent_of_thread_count() {
     let cfg = ballistic_config(80, 0);
     let seeds = [4u64, 9, 17];
-    let a: Vec<McTables> = run_realizations(
-        &cfg,
-        &seeds,
-        Some(1),
-        Arc::new(Ballistic),
-        &Interrupt::new(),
-    )
-    .unwrap()
-    .into_iter()
-    .map(|r| r.0)
-    .collect();
-    let b: Vec<McTables> = run_realizations(
-        &cfg,
-        &seeds,
-        Some(2),
-        Arc::new(Ballistic),
-        &Interrupt::new(),
-    )
-    .unwrap()
-    .into_iter()
-    .map(|r| r.0)
-    .collect();
+    let run = |threads: usize| -> Vec<McTables> {
+        run_realizations(
+            &cfg,
+            &seeds,
+            Some(threads),
+            Arc::new(Ballistic),
+            &Interrupt::new(),
+        )
+        .unwrap()
+        .into_iter()
+        .map(|r| r.0)
+        .collect()
+    };
+    let (a, b) = (run(1), run(2));
     for k in 0..seeds.len() {
         assert!(a[k].same_result(&b[k]));
         let mut e = engine(80, seeds[k]);
