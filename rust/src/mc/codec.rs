@@ -274,6 +274,10 @@ macro_rules! mc_table {
             pub fn is_empty(&self) -> bool {
                 self.len() == 0
             }
+            /// Keep the first `n` rows.
+            pub(crate) fn truncate(&mut self, n: usize) {
+                $(self.$field.truncate(n);)*
+            }
             pub(crate) fn write(&self, w: &mut $crate::mc::codec::Writer) {
                 $(<$ty as $crate::mc::codec::ColumnElem>::write(
                     w, concat!(stringify!($name), ".", stringify!($field)), &self.$field);)*

@@ -399,6 +399,24 @@ pub struct McTables {
 }
 
 impl McTables {
+    /// Row counts of the four tables.
+    fn lengths(&self) -> [usize; 4] {
+        [
+            self.timeseries.len(),
+            self.events.len(),
+            self.clusters.len(),
+            self.particles.len(),
+        ]
+    }
+
+    /// Drop the rows appended since [`Self::lengths`] returned `n`.
+    fn truncate(&mut self, n: [usize; 4]) {
+        self.timeseries.truncate(n[0]);
+        self.events.truncate(n[1]);
+        self.clusters.truncate(n[2]);
+        self.particles.truncate(n[3]);
+    }
+
     /// Bitwise equality (NaN equals NaN) ignoring the (non-reproducible) wall-time column of
     /// the events.
     pub fn same_result(&self, other: &Self) -> bool {
@@ -754,9 +772,17 @@ impl Engine {
         };
 
         // A snapshot analysis can take long enough to be interrupted; the state before the
-        // commit is kept to roll the whole encounter back in that case.
+        // commit is kept to roll the whole encounter back in that case (the tables by their
+        // lengths, the rest by a copy: O(N) like the snapshot itself).
         let snapshot_due = (self.encounters + 1) % self.config.snapshot_every == 0;
-        let before = snapshot_due.then(|| self.clone());
+        let before = if snapshot_due {
+            let tables = std::mem::take(&mut self.tables);
+            let state = self.clone();
+            self.tables = tables;
+            Some((state, self.tables.lengths()))
+        } else {
+            None
+        };
 
         // Commit.
         let ev = &mut self.tables.events;
@@ -821,10 +847,11 @@ impl Engine {
         }
         if self.encounters % self.config.snapshot_every == 0 {
             if let Err(e) = self.snapshot() {
-                if e == HeteroaggError::Interrupted {
-                    if let Some(b) = before {
-                        *self = b;
-                    }
+                if let (HeteroaggError::Interrupted, Some((state, lengths))) = (&e, before) {
+                    let mut tables = std::mem::take(&mut self.tables);
+                    tables.truncate(lengths);
+                    *self = state;
+                    self.tables = tables;
                 }
                 return Err(e);
             }
