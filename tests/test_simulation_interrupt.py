@@ -85,7 +85,12 @@ def test_ctrl_c_in_an_sd_dem_run_checkpoints_and_resumes_exactly(tmp_path):
 
 
 def test_ctrl_c_stops_parallel_realizations():
+    # Uninterrupted, these four runs take ≈ 140 s on 2 cores (one takes 69 s here); a missed
+    # interrupt would raise only after they end, so the 5 s bound tells the two apart.
     timer = sigint_after(0.3)
+    t0 = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):
-        ha.run_realizations(CFG.replace(strain_end=1e5), [1, 2, 3, 4], threads=2)
+        ha.run_realizations(CFG.replace(strain_end=2e4), [1, 2, 3, 4], threads=2)
+    t_int = time.perf_counter() - t0
     timer.join()
+    assert t_int < 5.0, t_int
