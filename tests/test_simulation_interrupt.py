@@ -7,7 +7,7 @@ KeyboardInterrupt stops the Rust work within one DEM step. Checks:
    measured in the same test, so the bound does not depend on the machine's speed;
 2. a Monte Carlo SD-DEM run interrupted mid-run writes a checkpoint, and resuming it gives
    exactly the uninterrupted run (the encounter in progress is discarded and re-run);
-3. a process pool of realizations (``run_realizations``) stops on Ctrl-C as well.
+3. parallel realizations (``run_realizations``, a rayon pool) stop on Ctrl-C as well.
 """
 
 import os
