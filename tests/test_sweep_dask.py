@@ -5,8 +5,7 @@ import os
 
 import polars as pl
 import pytest
-from heteroagg.config import PhysicalParams
-from heteroagg.simulation import SimulationConfig
+from heteroagg.config import PhysicalParams, SimulationConfig
 from heteroagg.sweep import TABLES, load_sweep, read_manifest, run_sweep
 
 distributed = pytest.importorskip("dask.distributed")

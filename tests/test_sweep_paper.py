@@ -4,8 +4,7 @@ from collections import Counter
 
 import pytest
 from heteroagg.cli import main
-from heteroagg.config import PhysicalParams
-from heteroagg.simulation import SimulationConfig
+from heteroagg.config import PhysicalParams, SimulationConfig
 from heteroagg.sweep import load_sweep, paper_sweep, run_id, sweep_status
 
 

@@ -8,11 +8,11 @@ adhesive contact forces. All public functions take SI units unless their docstri
 from heteroagg import colloid, hydro
 from heteroagg._core import HeteroaggError
 from heteroagg._core import __version__ as __version__
-from heteroagg.config import PhysicalParams
+from heteroagg.config import PhysicalParams, SimulationConfig
 from heteroagg.efficiency import EfficiencyMap, efficiency_curve, efficiency_map
 from heteroagg.encounter import DemOptions, EncounterResult, simulate_encounter
 from heteroagg.io import read_results
-from heteroagg.simulation import Simulation, SimulationConfig, SimulationResult, run_realizations
+from heteroagg.simulation import Simulation, SimulationResult, run_realizations
 
 __all__ = [
     "DemOptions",

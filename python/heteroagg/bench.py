@@ -93,7 +93,7 @@ def add_mc_parser(sub) -> None:
 
 # ---- sweep ------------------------------------------------------------------------------------
 def _sweep_configs(n_runs: int, n_particles: int, strain_end: float, snapshot_every: int):
-    from heteroagg.simulation import SimulationConfig
+    from heteroagg.config import SimulationConfig
 
     return [
         SimulationConfig(

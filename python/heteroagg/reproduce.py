@@ -85,8 +85,7 @@ def reproduce_runs(settings: ReproduceSettings, model: str) -> list[tuple[Any, A
     """(SimulationConfig, PhysicalParams) pairs of the population part: every composition at
     the first shear rate, the high-shear compositions at the second, and the homoaggregation
     reference (x_A = 0.5, Ψ_A = Ψ_B = 0) at the first shear rate, each for every seed."""
-    from heteroagg.config import PhysicalParams
-    from heteroagg.simulation import SimulationConfig
+    from heteroagg.config import PhysicalParams, SimulationConfig
 
     common = dict(n_particles=settings.n_particles, strain_end=settings.strain_end,
                   encounter_model=model, snapshot_every=settings.snapshot_every,

@@ -34,6 +34,13 @@ import numpy as np
 import polars as pl
 
 from heteroagg import _core
+from heteroagg.config import (
+    ENCOUNTER_MODELS,
+    PhysicalParams,
+    SimulationConfig,
+    _is_int,
+    _is_real,
+)
 
 __all__ = [
     "ENCOUNTER_MODELS",
@@ -47,146 +54,16 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-#: Encounter models known to the engine.
-ENCOUNTER_MODELS = ("sd-dem", "ballistic")
 #: Outcome labels of the events table, by engine code 0, 1, 2.
 OUTCOMES = ("aggregated", "missed", "timeout")
 #: Engine sentinel for "no product aggregate".
 _NO_ID = np.iinfo(np.uint64).max
 
 
-def _is_int(v: Any) -> bool:
-    return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
-
-
-def _is_real(v: Any) -> bool:
-    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(
-        v, (bool, np.bool_)
-    )
-
-
-@dataclass(frozen=True)
-class SimulationConfig:
-    """Configuration of a Monte Carlo realization (SPEC §6), validated on construction.
-
-    Parameters
-    ----------
-    x_a : fraction of A (majority, cationic) primaries, 0 ≤ x_a ≤ 1; n_A = round(x_a N0).
-    n_particles : initial number of primary particles N0 (≥ 2).
-    volume_fraction : solid volume fraction φ (0 < φ < 1); ΔV = N0 (4/3)πa³/φ.
-    zeta : encounter cross-section factor ζ of eq 1 (> 0).
-    seed : seed of the realization (int ≥ 0); the run is a pure function of (seed, config).
-    strain_end : stop when the next encounter would fall beyond this strain γ̇t (> 0).
-    max_encounters : stop after this many encounters (None: no limit).
-    wall_time_limit : wall-clock limit of one run session in seconds (None: no limit); the run
-        writes a checkpoint and can be resumed.
-    sample_every : time-series sampling interval in encounters (≥ 1).
-    snapshot_every : cluster snapshot interval in encounters (≥ 1).
-    encounter_model : "sd-dem" (Stokesian-dynamics DEM) or "ballistic" (validation: every
-        encounter aggregates, R = a P^{1/3}).
-    restructure_strain : strain γ̇Δt integrated after first contact (SPEC §4, ≥ 0).
-    max_encounter_strain : strain limit of one encounter (SPEC §4, > 0).
-    checkpoint_every : seconds of wall time between periodic checkpoints (> 0).
-    contact_gap : contact definition of the snapshot structure analysis, m: two primaries touch
-        when their surface gap h ≤ contact_gap (SPEC §7). None: the model's own definition,
-        h ≤ 0 for "sd-dem" (bonded pairs overlap by a fraction of a nm) and h ≤ 1e-9 a for
-        "ballistic" (it places touching pairs at exactly 2a, up to rounding).
-    surface_orientations : random views per cluster of the dart method for φ_A (paper: 100).
-    surface_darts : darts per view (paper: 10⁵). The dart streams of snapshot s derive from
-        (seed, s) (:func:`snapshot_seed`), so results stay reproducible and resumable.
-    """
-
-    x_a: float = 0.5
-    n_particles: int = 200
-    volume_fraction: float = 1e-4
-    zeta: float = 1.2
-    seed: int = 0
-    strain_end: float = 2e4
-    max_encounters: int | None = None
-    wall_time_limit: float | None = None
-    sample_every: int = 10
-    snapshot_every: int = 100
-    encounter_model: str = "sd-dem"
-    restructure_strain: float = 10.0
-    max_encounter_strain: float = 500.0
-    checkpoint_every: float = 60.0
-    contact_gap: float | None = None
-    surface_orientations: int = 100
-    surface_darts: int = 100_000
-
-    def __post_init__(self) -> None:
-        def real(name: str, lo: float | None = None, hi: float | None = None,
-                 lo_open: bool = True, hi_open: bool = False) -> None:
-            v = getattr(self, name)
-            if not _is_real(v) or not math.isfinite(float(v)):
-                raise ValueError(f"{name}: must be a finite number, got {v!r}")
-            v = float(v)
-            if lo is not None and (v < lo or (lo_open and v == lo)):
-                raise ValueError(f"{name}: must be {'>' if lo_open else '≥'} {lo}, got {v}")
-            if hi is not None and (v > hi or (hi_open and v == hi)):
-                raise ValueError(f"{name}: must be {'<' if hi_open else '≤'} {hi}, got {v}")
-            object.__setattr__(self, name, v)
-
-        def integer(name: str, lo: int, optional: bool = False) -> None:
-            v = getattr(self, name)
-            if optional and v is None:
-                return
-            if not _is_int(v) or v < lo:
-                raise ValueError(f"{name}: must be an integer ≥ {lo}, got {v!r}")
-            object.__setattr__(self, name, int(v))
-
-        real("x_a", 0.0, 1.0, lo_open=False)
-        integer("n_particles", 2)
-        real("volume_fraction", 0.0, 1.0, hi_open=True)
-        real("zeta", 0.0)
-        integer("seed", 0)
-        if self.seed >= 2**64:
-            raise ValueError(f"seed: must be < 2**64, got {self.seed}")
-        real("strain_end", 0.0)
-        integer("max_encounters", 1, optional=True)
-        if self.wall_time_limit is not None:
-            real("wall_time_limit", 0.0)
-        integer("sample_every", 1)
-        integer("snapshot_every", 1)
-        if self.encounter_model not in ENCOUNTER_MODELS:
-            raise ValueError(
-                f"encounter_model: must be one of {ENCOUNTER_MODELS}, got {self.encounter_model!r}"
-            )
-        real("restructure_strain", 0.0, lo_open=False)
-        real("max_encounter_strain", 0.0)
-        real("checkpoint_every", 0.0)
-        if self.contact_gap is not None:
-            real("contact_gap")
-        integer("surface_orientations", 1)
-        if self.surface_orientations > 2**32 - 1:
-            raise ValueError(f"surface_orientations: must be < 2**32, got "
-                             f"{self.surface_orientations}")
-        integer("surface_darts", 1)
-        if self.surface_darts >= 2**64:
-            raise ValueError(f"surface_darts: must be < 2**64, got {self.surface_darts}")
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain dict of the fields (JSON-serialisable)."""
-        return dataclasses.asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> SimulationConfig:
-        """Inverse of :meth:`to_dict`; unknown keys raise ValueError."""
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = set(d) - names
-        if unknown:
-            raise ValueError(f"config: unknown fields {sorted(unknown)}")
-        return cls(**d)
-
-    def replace(self, **changes: Any) -> SimulationConfig:
-        """Copy with some fields changed (validated)."""
-        return dataclasses.replace(self, **changes)
-
-
 @dataclass(frozen=True)
 class _FallbackParams:
-    """Minimal physical parameters used when ``heteroagg.config.PhysicalParams`` is absent:
-    radius a (m) and shear rate γ̇ (1/s), Table 1 defaults."""
+    """Minimal physical parameters for results whose stored parameters do not fit
+    ``PhysicalParams`` (or hold only these two): radius a (m) and shear rate γ̇ (1/s)."""
 
     radius: float = 500e-9
     shear_rate: float = 10.0
@@ -196,10 +73,6 @@ class _FallbackParams:
 
 
 def _default_params() -> Any:
-    try:
-        from heteroagg.config import PhysicalParams
-    except ImportError:
-        return _FallbackParams()
     return PhysicalParams()
 
 
@@ -219,11 +92,7 @@ def _params_to_dict(params: Any) -> dict[str, Any]:
 
 
 def _params_from_dict(d: dict[str, Any]) -> Any:
-    try:
-        from heteroagg.config import PhysicalParams
-    except ImportError:
-        PhysicalParams = None  # noqa: N806
-    if PhysicalParams is not None and set(d) != {"radius", "shear_rate"}:
+    if set(d) != {"radius", "shear_rate"}:
         try:
             if hasattr(PhysicalParams, "from_dict"):
                 return PhysicalParams.from_dict(d)

@@ -344,7 +344,7 @@ def run_one(config: dict[str, Any], params: dict[str, Any], out_dir: str) -> dic
 
 # ---- sweeps -----------------------------------------------------------------------------------
 def _normalise(configs, params: PhysicalParams | None) -> list[tuple[Any, PhysicalParams]]:
-    from heteroagg.simulation import SimulationConfig
+    from heteroagg.config import SimulationConfig
 
     if params is not None and not isinstance(params, PhysicalParams):
         raise ValueError(f"params: expected PhysicalParams or None, got {type(params).__name__}")
@@ -526,7 +526,7 @@ def paper_sweep(
     Returns:
         A list of 30 (with the default seeds) (SimulationConfig, PhysicalParams) pairs.
     """
-    from heteroagg.simulation import SimulationConfig
+    from heteroagg.config import SimulationConfig
 
     seeds = list(seeds)
     if not seeds:
