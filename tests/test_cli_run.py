@@ -46,3 +46,18 @@ def test_run_errors(tmp_path):
                 "--out", str(tmp_path / "y"))
     assert p.returncode == 2 and "n_particles" in p.stderr
     assert cli.main(["plot", str(tmp_path / "nothing")]) == 2
+
+
+def test_run_without_terminal_logs_progress_at_checkpoints(tmp_path):
+    """No terminal, no bar: every periodic checkpoint logs encounters, strain and ⟨P⟩."""
+    out = tmp_path / "batch"
+    p = run_cli("run", "--x-a", "0.5", "--n-particles", "2000", "--seed", "3",
+                "--strain-end", "2e4", "--model", "ballistic", "--checkpoint-every", "1e-3",
+                "--surface-orientations", "2", "--surface-darts", "100", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    lines = [s for s in p.stderr.splitlines() if "checkpoint" in s and "<P> =" in s]
+    assert lines, p.stderr
+    encounters = [int(s.split("encounter ")[1].split(",")[0]) for s in lines]
+    assert encounters == sorted(encounters) and encounters[0] > 0
+    res = ha.read_results(out)
+    assert encounters[-1] <= res.events.height

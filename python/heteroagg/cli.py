@@ -73,7 +73,8 @@ def add_run_parser(sub) -> None:
     p.add_argument("--resume", action="store_true",
                    help=f"continue from OUT/{CHECKPOINT_NAME} with its stored configuration")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                   help="progress bar (default: if stderr is a terminal)")
+                   help="progress bar (default: if stderr is a terminal); without it a "
+                        "progress line is logged at every checkpoint")
     p.set_defaults(func=cmd_run)
 
 
@@ -84,6 +85,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     ck = out / CHECKPOINT_NAME
     progress = sys.stderr.isatty() if args.progress is None else args.progress
+    if not progress:
+        # Batch runs (no terminal): the checkpoint lines are the progress report.
+        sim_log = logging.getLogger("heteroagg.simulation")
+        if sim_log.getEffectiveLevel() > logging.INFO:
+            sim_log.setLevel(logging.INFO)
     try:
         if args.resume and ck.exists():
             log.info("resuming %s (stored configuration; other options ignored)", ck)

@@ -263,7 +263,9 @@ class Simulation:
             ) -> SimulationResult:
         """Run the realization to its end and return the result.
 
-        progress : show a tqdm bar (encounters, strain, ⟨P⟩, rate, ETA).
+        progress : show a tqdm bar (encounters, strain, ⟨P⟩, rate, ETA). Without it, every
+            periodic checkpoint logs the same figures at INFO level (logger
+            ``heteroagg.simulation``).
         checkpoint : file for periodic (every ``checkpoint_every`` s), final and Ctrl-C
             checkpoints; written atomically.
         resume : continue from ``checkpoint`` if it exists (the stored configuration must
@@ -304,7 +306,12 @@ class Simulation:
                 if ck is not None and time.monotonic() - last_ck >= self.config.checkpoint_every:
                     engine.save_checkpoint(os.fspath(ck))
                     last_ck = time.monotonic()
-                    log.debug("checkpoint written to %s", ck)
+                    # Without a bar (batch jobs, logs) the checkpoints are the progress report.
+                    log.log(logging.DEBUG if bar is not None else logging.INFO,
+                            "encounter %d, γ̇t = %.6g, <P> = %.4g, %.3g enc/s; checkpoint %s",
+                            p["encounters"], p["strain"], p["mean_size"],
+                            (p["encounters"] - p0["encounters"])
+                            / max(time.monotonic() - t_start, 1e-9), ck)
         except KeyboardInterrupt:
             if ck is not None:
                 engine.save_checkpoint(os.fspath(ck))
