@@ -227,7 +227,9 @@ def cmd_efficiency_map(args: argparse.Namespace) -> int:
         import matplotlib
 
         matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from heteroagg._mpl import pyplot
+
+        plt = pyplot()
 
         ax = m.plot()
         ax.figure.tight_layout()

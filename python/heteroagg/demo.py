@@ -65,7 +65,9 @@ def run_demo(out: Path, grid: int = 20, n_particles: int = 100, strain_end: floa
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from heteroagg._mpl import pyplot
+
+    plt = pyplot()
 
     import heteroagg as ha
     from heteroagg import plots

@@ -198,7 +198,9 @@ class EfficiencyMap:
     def plot(self, ax=None):
         """The cross section like paper Fig. 3a/b: aggregated / missed / timeout nodes in the
         (x, y) quadrant (radii), the Smoluchowski quarter circle of radius 2 drawn dotted."""
-        import matplotlib.pyplot as plt
+        from heteroagg._mpl import pyplot
+
+        plt = pyplot()
 
         if ax is None:
             _, ax = plt.subplots(figsize=(4.2, 4.0))
@@ -452,7 +454,9 @@ def efficiency_curve(
 
 def plot_efficiency_curve(curves: pl.DataFrame | Sequence[pl.DataFrame], ax=None):
     """Plot η against |Ψ| in mV (paper Fig. 3c) for one or more :func:`efficiency_curve` tables."""
-    import matplotlib.pyplot as plt
+    from heteroagg._mpl import pyplot
+
+    plt = pyplot()
 
     if ax is None:
         _, ax = plt.subplots(figsize=(4.5, 3.5))

@@ -11,28 +11,15 @@ matplotlib is imported lazily (Agg backend when there is no display).
 
 from __future__ import annotations
 
-import os
-import sys
 from collections.abc import Sequence
 
 import numpy as np
 
 from heteroagg import colloid
+from heteroagg._mpl import pyplot
 from heteroagg.config import PhysicalParams
 
-
-def _pyplot():
-    """Import matplotlib.pyplot, falling back to the Agg backend without a display."""
-    import matplotlib
-
-    headless = sys.platform.startswith("linux") and not (
-        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
-    )
-    if headless and "matplotlib.pyplot" not in sys.modules:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+_pyplot = pyplot
 
 
 def _label(psi_i: float, psi_j: float) -> str:

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import polars as pl
 
+from heteroagg._mpl import pyplot
 from heteroagg.plots_mc import _as_list
 
 __all__ = [
@@ -43,10 +44,7 @@ DEFAULT_SIZE_BINS = (2, 3, 4, 5, 6, 7, 8, 9, 10, 13, 16, 20, 25, 32, 40, 50, 64,
                      160, 200, 256, 320, 400, 512, 640, 800, 1024)
 
 
-def _pyplot():
-    from heteroagg.plots import _pyplot as p
-
-    return p()
+_pyplot = pyplot
 
 
 # ------------------------------------------------------------------------------ loading

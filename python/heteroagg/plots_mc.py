@@ -7,13 +7,13 @@ Realizations with the same composition x_A and shear rate are averaged at equal 
 from __future__ import annotations
 
 import math
-import os
-import sys
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 import polars as pl
+
+from heteroagg._mpl import pyplot
 
 __all__ = [
     "average_timeseries",
@@ -26,17 +26,7 @@ __all__ = [
 ]
 
 
-def _pyplot():
-    import matplotlib
-
-    headless = sys.platform.startswith("linux") and not (
-        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
-    )
-    if headless and "matplotlib.pyplot" not in sys.modules:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+_pyplot = pyplot
 
 
 def _as_list(results: Any) -> list:

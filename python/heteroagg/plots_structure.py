@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from heteroagg._mpl import pyplot
 from heteroagg.analysis import _cluster, surface_composition
 
 __all__ = ["TYPE_COLORS", "plot_cluster_3d", "plot_cluster_projection", "project_cluster"]
@@ -50,7 +51,7 @@ def plot_cluster_projection(
     ``rotation`` (default: along −z), drawn back to front so the front-most particle covers the
     others, as the dart method sees it. The title gives P and φ_A (paper's dart method, averaged
     over ``orientations`` random views unless ``phi_a`` is given). Returns the axes."""
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     from matplotlib.patches import Circle
 
     pos, t, a = _cluster(positions, types, radius, allow_empty=False)
@@ -91,7 +92,7 @@ def plot_cluster_3d(
     ``style="surface"`` draws shaded sphere surfaces (``resolution`` mesh lines per sphere);
     ``style="scatter"`` draws markers scaled to the sphere diameter (fast, for large clusters).
     Returns the 3-D axes."""
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     pos, t, a = _cluster(positions, types, radius, allow_empty=False)
     if style not in ("surface", "scatter"):
