@@ -416,6 +416,41 @@ def _cmd_hydro(args):
     return None
 
 
+def bench_dense_threads(sizes, repeats, threads=2):
+    """Rows (N, sequential s, threaded s): the bare dense algebra of one solve with faer
+    sequential and with ``threads`` threads forced (the solver itself uses threads only from
+    ``PARALLEL_MIN_SPHERES`` spheres), timed alternately; medians."""
+    rows = []
+    for n in sizes:
+        _core.hydro_time_dense_algebra(n, threads=1)  # warm-up
+        seq, par = [], []
+        for _ in range(repeats):
+            seq.append(_core.hydro_time_dense_algebra(n, threads=1))
+            par.append(_core.hydro_time_dense_algebra(n, threads=threads))
+        rows.append((n, statistics.median(seq), statistics.median(par)))
+    return rows
+
+
+def _cmd_hydro_threads(args):
+    sizes = [int(s) for s in args.sizes.split(",")]
+    rows = bench_dense_threads(sizes, args.repeats, args.threads)
+    print(f"### Threads inside one solve: bare dense algebra, median of {args.repeats}\n")
+    print(f"| N | sequential (ms) | {args.threads} threads (ms) | speed-up |")
+    print("|---:|---:|---:|---:|")
+    for n, ts, tp in rows:
+        print(f"| {n} | {1e3 * ts:.2f} | {1e3 * tp:.2f} | {ts / tp:.2f} |")
+    return None
+
+
+def add_hydro_threads_parser(sub) -> None:
+    p = sub.add_parser("hydro-threads",
+                       help="dense algebra of one solve: sequential against forced threads")
+    p.add_argument("--sizes", default="40,60,80,100,150,200", help="comma-separated N values")
+    p.add_argument("--repeats", type=int, default=9, help="timings per size (median)")
+    p.add_argument("--threads", type=int, default=2)
+    p.set_defaults(func=_cmd_hydro_threads)
+
+
 def add_hydro_parser(sub) -> None:
     p = sub.add_parser("hydro", help="Stokesian-dynamics velocities vs bare dense algebra")
     p.add_argument("--sizes", default="2,10,50,100,200", help="comma-separated N values")
@@ -701,8 +736,9 @@ def add_population_parser(sub) -> None:
 
 
 #: Subcommand registrars; other benchmarks add theirs here.
-SUBCOMMANDS = [add_hydro_parser, add_mc_parser, add_sweep_parser, add_analysis_parser,
-               add_efficiency_parser, add_snapshots_parser, add_population_parser]
+SUBCOMMANDS = [add_hydro_parser, add_hydro_threads_parser, add_mc_parser, add_sweep_parser,
+               add_analysis_parser, add_efficiency_parser, add_snapshots_parser,
+               add_population_parser]
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -316,15 +316,26 @@ fn py_hydro_velocities<'py>(
 }
 
 /// Median-free single timing (seconds) of the bare dense algebra of one velocities call for N
-/// spheres (`hydro::solver::time_dense_algebra`).
+/// spheres (`hydro::solver::time_dense_algebra`). `threads` forces that many threads (1:
+/// sequential) whatever N; None applies the solver's rule for `parallel`.
 #[pyfunction]
 #[pyo3(name = "hydro_time_dense_algebra")]
-#[pyo3(signature = (n, parallel=true))]
-fn py_hydro_time_dense_algebra(py: Python<'_>, n: usize, parallel: bool) -> PyResult<f64> {
+#[pyo3(signature = (n, parallel=true, threads=None))]
+fn py_hydro_time_dense_algebra(
+    py: Python<'_>,
+    n: usize,
+    parallel: bool,
+    threads: Option<usize>,
+) -> PyResult<f64> {
     if n == 0 {
         return Err(PyValueError::new_err("n: must be >= 1"));
     }
-    Ok(py.detach(|| solver::time_dense_algebra(n, parallel)))
+    match threads {
+        None => Ok(py.detach(|| solver::time_dense_algebra(n, parallel))),
+        Some(0) => Err(PyValueError::new_err("threads: must be >= 1")),
+        Some(1) => Ok(py.detach(|| solver::time_dense_algebra_with(n, faer::Par::Seq))),
+        Some(t) => Ok(py.detach(|| solver::time_dense_algebra_with(n, faer::Par::rayon(t)))),
+    }
 }
 
 #[pymodule]

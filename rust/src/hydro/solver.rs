@@ -903,7 +903,12 @@ pub fn velocities(
 /// the lubrication pairs, adding them to Sc⁻¹, the right-hand side) is overhead on top of this
 /// floor. Uses the same parallelism rule as the solver.
 pub fn time_dense_algebra(n: usize, parallel: bool) -> f64 {
-    let par = dense_par(parallel, n);
+    time_dense_algebra_with(n, dense_par(parallel, n))
+}
+
+/// [`time_dense_algebra`] with the parallelism `par` forced, whatever the size: measures what
+/// threads inside one solve would gain below [`PARALLEL_MIN_SPHERES`].
+pub fn time_dense_algebra_with(n: usize, par: Par) -> f64 {
     let (n5, n6) = (5 * n, 6 * n);
     let spd = |i: usize, j: usize| {
         if i == j {
