@@ -1,7 +1,9 @@
 """Command line: `heteroagg run` (small ballistic run, resume) and `heteroagg plot`."""
 
+import signal
 import subprocess
 import sys
+import time
 
 import heteroagg as ha
 from heteroagg import cli
@@ -61,3 +63,33 @@ def test_run_without_terminal_logs_progress_at_checkpoints(tmp_path):
     assert encounters == sorted(encounters) and encounters[0] > 0
     res = ha.read_results(out)
     assert encounters[-1] <= res.events.height
+
+
+def test_sigterm_writes_a_checkpoint_and_resume_completes(tmp_path):
+    """SIGTERM (a batch scheduler's notice) is handled like Ctrl-C by `heteroagg run`: the
+    engine stops within one DEM step, the checkpoint is written, the exit status is 143, and
+    --resume then finishes the run with exactly the uninterrupted result."""
+    common = ["--x-a", "0.5", "--n-particles", "30", "--seed", "5", "--strain-end", "8e3",
+              "--surface-orientations", "2", "--surface-darts", "200"]
+    ref = tmp_path / "ref"
+    assert run_cli("run", *common, "--out", str(ref)).returncode == 0
+    out = tmp_path / "term"
+    proc = subprocess.Popen([sys.executable, "-m", "heteroagg.cli", "run", *common,
+                             "--checkpoint-every", "1e-3", "--out", str(out)],
+                            stderr=subprocess.PIPE, text=True)
+    ck = out / cli.CHECKPOINT_NAME
+    deadline = time.monotonic() + 60
+    while not ck.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert "interrupted; checkpoint" in err and ck.exists()
+    p = run_cli("run", *common, "--out", str(out), "--resume")
+    assert p.returncode == 0, p.stderr
+    a, b = ha.read_results(ref), ha.read_results(out)
+    for name in ("timeseries", "events", "clusters", "particles"):
+        x, y = getattr(a, name), getattr(b, name)
+        if "wall_time" in x.columns:
+            x, y = x.drop("wall_time"), y.drop("wall_time")
+        assert x.equals(y), name

@@ -10,13 +10,18 @@ Subcommands register themselves through ``add_<name>_parser(subparsers)`` functi
     heteroagg figures --runs DIR --out FIGDIR
     heteroagg reproduce [--quick] --out DIR
 
-Physical inputs are SI (shear rate in 1/s, radius in m).
+Physical inputs are SI (shear rate in 1/s, radius in m). ``heteroagg run`` treats Ctrl-C and
+SIGTERM (a batch scheduler's notice before it kills a job) alike: the engine stops within one
+DEM step, the checkpoint is written, and the exit status is 130 (SIGINT) or 143 (SIGTERM);
+``--resume`` continues exactly where it stopped.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
+import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -78,7 +83,35 @@ def add_run_parser(sub) -> None:
     p.set_defaults(func=cmd_run)
 
 
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    """Treat SIGTERM (what batch schedulers send before they kill a job) like Ctrl-C while the
+    block runs: the engine stops within one DEM step and the checkpoint is written. Yields a
+    dict whose "received" entry tells whether it was SIGTERM."""
+    state = {"received": False}
+
+    def handler(signum, frame):
+        state["received"] = True
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread: leave SIGTERM alone
+        yield state
+        return
+    try:
+        yield state
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def cmd_run(args: argparse.Namespace) -> int:
+    with _sigterm_as_interrupt() as term:
+        rc = _run(args)
+    return 128 + signal.SIGTERM if rc == 130 and term["received"] else rc
+
+
+def _run(args: argparse.Namespace) -> int:
     from heteroagg.simulation import Simulation, SimulationConfig
 
     out: Path = args.out

@@ -195,7 +195,8 @@ class SimulationConfig:
     max_encounters : stop after this many encounters (None: no limit).
     wall_time_limit : wall-clock limit of one run session in seconds (None: no limit); the run
         writes a checkpoint and can be resumed.
-    sample_every : time-series sampling interval in encounters (≥ 1).
+    sample_every : time-series sampling interval in encounters (≥ 1); a completed run also
+        records its final state.
     snapshot_every : cluster snapshot interval in encounters (≥ 1).
     encounter_model : "sd-dem" (Stokesian-dynamics DEM) or "ballistic" (validation: every
         encounter aggregates, R = a P^{1/3}).

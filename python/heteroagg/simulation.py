@@ -155,7 +155,8 @@ class SimulationResult:
 
     Attributes
     ----------
-    timeseries : every ``sample_every`` encounters: encounter, strain (γ̇t), time (s),
+    timeseries : every ``sample_every`` encounters (and the final state once the run is
+        complete): encounter, strain (γ̇t), time (s),
         aggregation_events, n_aggregates, volume (ΔV, m³), mean_size (⟨P⟩, number average),
         monomer_a, monomer_b (normalised by n_A0/ΔV0, n_B0/ΔV0), small (2 ≤ P < 10) and large
         (P ≥ 10) cluster concentrations normalised by N0/ΔV0.

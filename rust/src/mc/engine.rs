@@ -581,7 +581,7 @@ impl Engine {
             self.interrupt.check()?;
             if let Some(m) = self.config.max_encounters {
                 if self.encounters >= m {
-                    self.done = Some(StopReason::MaxEncounters);
+                    self.finish(StopReason::MaxEncounters);
                     continue;
                 }
             }
@@ -703,7 +703,7 @@ impl Engine {
         let d_strain = -(1.0 - u_t).ln() / f_tot;
         let strain = self.strain + d_strain;
         if strain > self.config.strain_end {
-            self.done = Some(StopReason::StrainEnd);
+            self.finish(StopReason::StrainEnd);
             return Ok(());
         }
         let (i, j) = self.select_pair(&w, total, u_i, u_j);
@@ -857,6 +857,15 @@ impl Engine {
             }
         }
         Ok(())
+    }
+
+    /// End the realization: the time series always ends with the final state (a last row is
+    /// added unless the final encounter fell on the sampling interval).
+    fn finish(&mut self, reason: StopReason) {
+        self.done = Some(reason);
+        if self.tables.timeseries.encounter.last() != Some(&self.encounters) {
+            self.sample();
+        }
     }
 
     /// Append one row of the time series (SPEC §7).

@@ -628,3 +628,34 @@ fn snapshot_structure_matches_direct_analysis() {
     // distinct snapshots use distinct dart streams
     assert_ne!(super::snapshot_seed(5, 0), super::snapshot_seed(5, 1));
 }
+
+/// The time series ends with the final state of a completed realization, whether it stopped at
+/// `strain_end` or `max_encounters`, and gets no duplicate row when the end falls on the interval.
+#[test]
+fn time_series_ends_with_the_final_state() {
+    for (max_encounters, sample_every) in [(None, 7), (Some(45), 7), (Some(42), 7)] {
+        let cfg = McConfig {
+            sample_every,
+            max_encounters,
+            ..ballistic_config(80, 4)
+        };
+        let mut e = Engine::new(cfg, Arc::new(Ballistic)).unwrap();
+        e.run_to_end().unwrap();
+        let ts = &e.tables().timeseries;
+        let last = ts.encounter.len() - 1;
+        assert_eq!(ts.encounter[last], e.encounters());
+        assert_eq!(ts.strain[last], e.strain());
+        assert_eq!(ts.n_aggregates[last], e.population().len() as u64);
+        assert!((ts.mean_size[last] - e.mean_size()).abs() < 1e-15);
+        assert!(
+            ts.encounter.windows(2).all(|w| w[0] < w[1]),
+            "{:?}",
+            ts.encounter
+        );
+        if let Some(m) = max_encounters {
+            assert_eq!(e.encounters(), m);
+        }
+        // Every row but the last is on the sampling interval.
+        assert!(ts.encounter[..last].iter().all(|k| k % sample_every == 0));
+    }
+}
