@@ -444,7 +444,11 @@ fn observables_are_consistent() {
         (ts.monomer_a[0], ts.monomer_b[0], ts.small[0], ts.large[0]),
         (1.0, 1.0, 0.0, 0.0)
     );
-    assert!(ts.encounter.windows(2).all(|w| w[1] - w[0] == 10));
+    // Every 10 encounters, then the final state of the completed run.
+    let last = ts.len() - 1;
+    assert!(ts.encounter[..last].windows(2).all(|w| w[1] - w[0] == 10));
+    assert_eq!(ts.encounter[last], e.encounters());
+    assert!(ts.encounter[last] - ts.encounter[last - 1] <= 10);
     // number conservation: Σ_P P n_P ΔV0/N0 = 1, with monomers x_a·m_a + (1−x_a)·m_b.
     for k in 0..ts.len() {
         let n_norm = ts.n_aggregates[k] as f64 * ts.volume[0] / ts.volume[k] / 120.0;
