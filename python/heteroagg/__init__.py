@@ -12,7 +12,7 @@ from heteroagg.config import PhysicalParams, SimulationConfig
 from heteroagg.efficiency import EfficiencyMap, efficiency_curve, efficiency_map
 from heteroagg.encounter import DemOptions, EncounterResult, simulate_encounter
 from heteroagg.io import read_results
-from heteroagg.simulation import Simulation, SimulationResult, run_realizations
+from heteroagg.simulation import Simulation, SimulationResult, read_checkpoint, run_realizations
 
 __all__ = [
     "DemOptions",
@@ -29,6 +29,7 @@ __all__ = [
     "efficiency_map",
     "hydro",
     "simulate_encounter",
+    "read_checkpoint",
     "read_results",
     "run_realizations",
 ]

@@ -5,6 +5,7 @@ Subcommands register themselves through ``add_<name>_parser(subparsers)`` functi
 
     heteroagg run --x-a 0.85 --n-particles 200 --seed 1 --strain-end 2e4 --model ballistic \\
         --out DIR [--resume]
+    heteroagg status DIR [DIR ...]
     heteroagg plot DIR [DIR ...] [--out FIGDIR]
     heteroagg efficiency-map --psi-alpha 40 --psi-beta -40 --out map.parquet --plot map.png
     heteroagg figures --runs DIR --out FIGDIR
@@ -161,6 +162,48 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_status_parser(sub) -> None:
+    p = sub.add_parser("status", help="state of runs from their checkpoints (nothing is run)")
+    p.add_argument("runs", type=Path, nargs="+",
+                   help="run directories (with checkpoint.hamc) or checkpoint files")
+    p.set_defaults(func=cmd_status)
+
+
+def _hours(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 600 else f"{seconds:.0f} s ({seconds / 3600:.2g} h)"
+
+
+def cmd_status(args: argparse.Namespace) -> int:
+    import time
+
+    from heteroagg.simulation import read_checkpoint
+
+    rc = 0
+    for run in args.runs:
+        ck = run / CHECKPOINT_NAME if run.is_dir() else run
+        try:
+            result, p = read_checkpoint(ck)
+        except (ValueError, OSError) as exc:
+            print(f"{run}: error: {exc}", file=sys.stderr)
+            rc = 2
+            continue
+        c = result.config
+        shear = result.params.get("shear_rate", float("nan"))
+        state = f"complete ({p['done']})" if p["done"] else "resumable"
+        doublings = p["doublings"]
+        print(f"{run}: x_A = {c.x_a:g}, N0 = {c.n_particles}, seed {c.seed}, "
+              f"{c.encounter_model}, γ̇ = {shear:g} 1/s")
+        print(f"  {state}: {p['encounters']} encounters, γ̇t = {p['strain']:.4g} of "
+              f"{c.strain_end:.4g} ({100 * p['strain'] / c.strain_end:.1f} %), "
+              f"<P> = {p['mean_size']:.4g}, {p['n_aggregates']} aggregates (largest "
+              f"P = {p['largest']}), {p['aggregation_events']} aggregation events, "
+              f"{doublings} volume doubling{'' if doublings == 1 else 's'}")
+        age = time.time() - ck.stat().st_mtime
+        print(f"  engine wall time {_hours(float(result.events['wall_time'].sum()))}; "
+              f"checkpoint written {_hours(age)} ago")
+    return rc
+
+
 def add_plot_parser(sub) -> None:
     p = sub.add_parser("plot", help="Figs 4–6 from result directories")
     p.add_argument("dirs", type=Path, nargs="+", help="result directories (realizations)")
@@ -275,6 +318,7 @@ def cmd_efficiency_map(args: argparse.Namespace) -> int:
 SUBCOMMANDS = [
     add_demo_parser,
     add_run_parser,
+    add_status_parser,
     add_plot_parser,
     add_sweep_parser,
     add_efficiency_map_parser,

@@ -48,6 +48,7 @@ __all__ = [
     "SimulationConfig",
     "Simulation",
     "SimulationResult",
+    "read_checkpoint",
     "run_realizations",
     "snapshot_seed",
 ]
@@ -236,9 +237,9 @@ class Simulation:
         self._core_config = _core_config(config, self._params_dict)
 
     @classmethod
-    def resume(cls, checkpoint: str | os.PathLike[str], progress: bool = False,
-               callback: Callable[[dict], None] | None = None) -> SimulationResult:
-        """Continue a run from a checkpoint file to its original end."""
+    def from_checkpoint(cls, checkpoint: str | os.PathLike[str]) -> Simulation:
+        """The simulation (configuration and physical parameters) stored in a checkpoint file.
+        Raises ValueError for a file that is not a usable heteroagg checkpoint."""
         stored = _core.mc_checkpoint_config(os.fspath(checkpoint))
         try:
             meta = json.loads(stored["meta"])
@@ -246,8 +247,14 @@ class Simulation:
             params = _params_from_dict(meta["params"])
         except (KeyError, TypeError, json.JSONDecodeError) as exc:
             raise ValueError(f"checkpoint: no usable configuration metadata ({exc})") from exc
-        return cls(config, params).run(progress=progress, checkpoint=checkpoint, resume=True,
-                                       callback=callback)
+        return cls(config, params)
+
+    @classmethod
+    def resume(cls, checkpoint: str | os.PathLike[str], progress: bool = False,
+               callback: Callable[[dict], None] | None = None) -> SimulationResult:
+        """Continue a run from a checkpoint file to its original end."""
+        return cls.from_checkpoint(checkpoint).run(progress=progress, checkpoint=checkpoint,
+                                                   resume=True, callback=callback)
 
     def _engine(self, checkpoint: Path | None, resume: bool) -> Any:
         if resume:
@@ -268,7 +275,7 @@ class Simulation:
             periodic checkpoint logs the same figures at INFO level (logger
             ``heteroagg.simulation``).
         checkpoint : file for periodic (every ``checkpoint_every`` s), final and Ctrl-C
-            checkpoints; written atomically.
+            checkpoints; written atomically (its directory is created if needed).
         resume : continue from ``checkpoint`` if it exists (the stored configuration must
             match; a corrupt or mismatched file raises ValueError).
         callback : called with the progress dict after every chunk.
@@ -278,6 +285,9 @@ class Simulation:
         ``stop_reason == "wall_time_limit"`` after writing the checkpoint.
         """
         ck = Path(checkpoint) if checkpoint is not None else None
+        if ck is not None:
+            # Fail (or create the directory) now, not after hours of work at the first write.
+            ck.parent.mkdir(parents=True, exist_ok=True)
         engine = self._engine(ck, resume)
         engine.reset_session_clock()
         bar = None
@@ -351,3 +361,20 @@ def run_realizations(config: SimulationConfig, seeds: Any, params: Any = None,
     tables = _core.mc_run_realizations(core, [int(s) for s in seeds], threads)
     return [_result_from_tables(t, config.replace(seed=int(s)), params_dict, t.pop("stop_reason"))
             for s, t in zip(seeds, tables, strict=True)]
+
+
+def read_checkpoint(checkpoint: str | os.PathLike[str]) -> tuple[SimulationResult, dict]:
+    """The state stored in a checkpoint, without running anything: the result so far (its
+    ``stop_reason`` is the reason of a completed run, else ``"checkpoint"``) and the engine's
+    progress counters (encounters, strain, mean_size, n_aggregates, largest, aggregation_events,
+    doublings, done; exact, where the time series holds samples only). Raises ValueError for a
+    missing, corrupt or foreign file."""
+    path = Path(checkpoint)
+    if not path.is_file():
+        raise ValueError(f"checkpoint: no file {path}")
+    sim = Simulation.from_checkpoint(path)
+    engine = _core.McEngine.load(os.fspath(path), sim._core_config)
+    progress = dict(engine.progress())
+    result = _result_from_tables(engine.tables(), sim.config, sim._params_dict,
+                                 progress["done"] or "checkpoint")
+    return result, progress

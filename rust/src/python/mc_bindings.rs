@@ -212,8 +212,8 @@ impl PyMcEngine {
         self.inner.reset_session_clock();
     }
 
-    /// Progress counters: encounters, strain, mean_size, n_aggregates, aggregation_events,
-    /// doublings, done (None or the stop reason).
+    /// Progress counters: encounters, strain, mean_size, n_aggregates, largest (primaries in
+    /// the largest aggregate), aggregation_events, doublings, done (None or the stop reason).
     fn progress<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let e = &self.inner;
         let d = PyDict::new(py);
@@ -221,6 +221,10 @@ impl PyMcEngine {
         d.set_item("strain", e.strain())?;
         d.set_item("mean_size", e.mean_size())?;
         d.set_item("n_aggregates", e.population().len())?;
+        d.set_item(
+            "largest",
+            e.population().iter().map(|a| a.size()).max().unwrap_or(0),
+        )?;
         d.set_item("aggregation_events", e.aggregation_events())?;
         d.set_item("doublings", e.doublings())?;
         d.set_item("done", e.done().map(|r| status_str(Status::Done(r))))?;
