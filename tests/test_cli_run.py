@@ -93,3 +93,18 @@ def test_sigterm_writes_a_checkpoint_and_resume_completes(tmp_path):
         if "wall_time" in x.columns:
             x, y = x.drop("wall_time"), y.drop("wall_time")
         assert x.equals(y), name
+
+
+def test_resume_takes_a_new_wall_time_limit(tmp_path):
+    """The session limit is not part of the run's identity: `--resume --wall-time-limit T`
+    replaces the stored one, plain `--resume` keeps it."""
+    common = ["--x-a", "0.7", "--n-particles", "200", "--seed", "2", "--strain-end", "1e4",
+              "--model", "ballistic", "--surface-orientations", "2", "--surface-darts", "100",
+              "--out", str(tmp_path / "r")]
+    p = run_cli("run", *common, "--wall-time-limit", "1e-9")
+    assert p.returncode == 0 and "wall_time_limit" in p.stdout, p.stderr
+    p = run_cli("run", *common, "--resume")
+    assert "wall_time_limit" in p.stdout, p.stdout
+    p = run_cli("run", *common, "--resume", "--wall-time-limit", "600")
+    assert p.returncode == 0 and p.stdout.startswith("strain_end"), p.stdout + p.stderr
+    assert ha.read_results(tmp_path / "r").complete

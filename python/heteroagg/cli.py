@@ -58,7 +58,8 @@ def add_run_parser(sub) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--strain-end", type=float, default=2e4, help="final strain γ̇t")
     p.add_argument("--max-encounters", type=int, default=None)
-    p.add_argument("--wall-time-limit", type=float, default=None, help="seconds per session")
+    p.add_argument("--wall-time-limit", type=float, default=None,
+                   help="seconds per session (with --resume: replaces the stored limit)")
     p.add_argument("--model", choices=("sd-dem", "ballistic"), default="sd-dem",
                    help="encounter model")
     p.add_argument("--volume-fraction", type=float, default=1e-4)
@@ -126,8 +127,14 @@ def _run(args: argparse.Namespace) -> int:
             sim_log.setLevel(logging.INFO)
     try:
         if args.resume and ck.exists():
-            log.info("resuming %s (stored configuration; other options ignored)", ck)
-            result = Simulation.resume(ck, progress=progress)
+            sim = Simulation.from_checkpoint(ck)
+            if args.wall_time_limit is not None:
+                # A session limit, not part of the run's identity: the new one applies.
+                sim = Simulation(sim.config.replace(wall_time_limit=args.wall_time_limit),
+                                 sim.params)
+            log.info("resuming %s (stored configuration; options other than "
+                     "--wall-time-limit ignored)", ck)
+            result = sim.run(progress=progress, checkpoint=ck, resume=True)
         else:
             if ck.exists():
                 print(f"error: {ck} exists; use --resume to continue it or choose another --out",
