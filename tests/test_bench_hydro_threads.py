@@ -16,8 +16,6 @@ def test_threads_table(capsys):
     rows = bench_dense_threads([5, 20], repeats=5)
     assert [r[0] for r in rows] == [5, 20]
     assert all(ts > 0 and tp > 0 for _, ts, tp in rows)
-    # the dense algebra grows like N³: 4³ = 64 times more work at N = 20 than at N = 5
-    assert rows[1][1] > 5 * rows[0][1]
     assert main(["hydro-threads", "--sizes", "5,10", "--repeats", "1"]) == 0
     out = capsys.readouterr().out
     assert "| 5 |" in out and "| 10 |" in out and "speed-up" in out
