@@ -31,6 +31,14 @@ def test_run_and_plot(tmp_path):
     assert p.returncode == 0, p.stderr
     again = ha.read_results(out)
     assert again.timeseries.equals(res.timeseries)
+    # --resume needs no options: the configuration is the checkpoint's
+    p = run_cli("run", "--out", str(out), "--resume")
+    assert p.returncode == 0, p.stderr
+    assert ha.read_results(out).timeseries.equals(res.timeseries)
+    # ... and an option that disagrees with it is an error naming the option, not ignored
+    p = run_cli("run", "--seed", "2", "--strain-end", "5e3", "--out", str(out), "--resume")
+    assert p.returncode == 2
+    assert "--seed 2 (checkpoint: 1)" in p.stderr and "strain-end" not in p.stderr
     # a second realization, then the figures
     out2 = tmp_path / "r2"
     assert cli.main(["run", "--x-a", "0.85", "--n-particles", "100", "--seed", "2",
@@ -48,6 +56,10 @@ def test_run_errors(tmp_path):
                 "--out", str(tmp_path / "y"))
     assert p.returncode == 2 and "n_particles" in p.stderr
     assert cli.main(["plot", str(tmp_path / "nothing")]) == 2
+    # a new run needs --x-a; --resume without a checkpoint is a new run
+    p = run_cli("run", "--model", "ballistic", "--out", str(tmp_path / "z"), "--resume")
+    assert p.returncode == 2 and "--x-a is required" in p.stderr
+    assert not (tmp_path / "z").exists()
 
 
 def test_run_without_terminal_logs_progress_at_checkpoints(tmp_path):

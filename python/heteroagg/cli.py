@@ -51,27 +51,60 @@ def _physical_params(shear_rate: float | None, radius: float | None):
     return dataclasses.replace(p, **changes)
 
 
+#: ``heteroagg run`` options that set :class:`~heteroagg.config.SimulationConfig` fields
+#: (option dest -> field). Their parser default is None: only options given on the command line
+#: are applied, the rest take the config's defaults; with ``--resume`` a given option must agree
+#: with the checkpoint's configuration.
+_RUN_CONFIG_OPTIONS = {
+    "x_a": "x_a", "n_particles": "n_particles", "seed": "seed", "strain_end": "strain_end",
+    "max_encounters": "max_encounters", "model": "encounter_model",
+    "volume_fraction": "volume_fraction", "zeta": "zeta", "sample_every": "sample_every",
+    "snapshot_every": "snapshot_every", "restructure_strain": "restructure_strain",
+    "max_encounter_strain": "max_encounter_strain", "checkpoint_every": "checkpoint_every",
+    "surface_orientations": "surface_orientations", "surface_darts": "surface_darts",
+    "contact_gap": "contact_gap",
+}
+
+
 def add_run_parser(sub) -> None:
-    p = sub.add_parser("run", help="run one Monte Carlo realization (SPEC §6)")
-    p.add_argument("--x-a", type=float, required=True, help="fraction of A (majority) particles")
-    p.add_argument("--n-particles", type=int, default=200, help="initial primaries N0")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--strain-end", type=float, default=2e4, help="final strain γ̇t")
+    from heteroagg.config import SimulationConfig
+
+    d = SimulationConfig()  # the defaults shown in --help
+    p = sub.add_parser(
+        "run", help="run one Monte Carlo realization (SPEC §6)",
+        description="Run one Monte Carlo realization (SPEC §6), or continue one with --resume "
+                    "(its configuration is read from the checkpoint; options given with "
+                    "--resume must agree with it, except --wall-time-limit).")
+    p.add_argument("--x-a", type=float, default=None,
+                   help="fraction of A (majority) particles (required for a new run)")
+    p.add_argument("--n-particles", type=int, default=None,
+                   help=f"initial primaries N0 (default {d.n_particles})")
+    p.add_argument("--seed", type=int, default=None, help=f"default {d.seed}")
+    p.add_argument("--strain-end", type=float, default=None,
+                   help=f"final strain γ̇t (default {d.strain_end:g})")
     p.add_argument("--max-encounters", type=int, default=None)
     p.add_argument("--wall-time-limit", type=float, default=None,
                    help="seconds per session (with --resume: replaces the stored limit)")
-    p.add_argument("--model", choices=("sd-dem", "ballistic"), default="sd-dem",
-                   help="encounter model")
-    p.add_argument("--volume-fraction", type=float, default=1e-4)
-    p.add_argument("--zeta", type=float, default=1.2)
-    p.add_argument("--sample-every", type=int, default=10)
-    p.add_argument("--snapshot-every", type=int, default=100)
-    p.add_argument("--restructure-strain", type=float, default=10.0)
-    p.add_argument("--max-encounter-strain", type=float, default=500.0)
-    p.add_argument("--checkpoint-every", type=float, default=60.0, help="seconds")
-    p.add_argument("--surface-orientations", type=int, default=100,
-                   help="views per cluster of the φ_A dart method")
-    p.add_argument("--surface-darts", type=int, default=100_000, help="darts per view")
+    p.add_argument("--model", choices=("sd-dem", "ballistic"), default=None,
+                   help=f"encounter model (default {d.encounter_model})")
+    p.add_argument("--volume-fraction", type=float, default=None,
+                   help=f"default {d.volume_fraction:g}")
+    p.add_argument("--zeta", type=float, default=None, help=f"default {d.zeta:g}")
+    p.add_argument("--sample-every", type=int, default=None,
+                   help=f"encounters (default {d.sample_every})")
+    p.add_argument("--snapshot-every", type=int, default=None,
+                   help=f"encounters (default {d.snapshot_every})")
+    p.add_argument("--restructure-strain", type=float, default=None,
+                   help=f"default {d.restructure_strain:g}")
+    p.add_argument("--max-encounter-strain", type=float, default=None,
+                   help=f"default {d.max_encounter_strain:g}")
+    p.add_argument("--checkpoint-every", type=float, default=None,
+                   help=f"seconds (default {d.checkpoint_every:g})")
+    p.add_argument("--surface-orientations", type=int, default=None,
+                   help=f"views per cluster of the φ_A dart method (default "
+                        f"{d.surface_orientations})")
+    p.add_argument("--surface-darts", type=int, default=None,
+                   help=f"darts per view (default {d.surface_darts})")
     p.add_argument("--contact-gap", type=float, default=None,
                    help="contact definition h ≤ gap, m (default: the model's)")
     p.add_argument("--shear-rate", type=float, default=None, help="1/s (default 10)")
@@ -83,6 +116,28 @@ def add_run_parser(sub) -> None:
                    help="progress bar (default: if stderr is a terminal); without it a "
                         "progress line is logged at every checkpoint")
     p.set_defaults(func=cmd_run)
+
+
+def _given_config_options(args: argparse.Namespace) -> dict:
+    """SimulationConfig fields set on the command line (dest -> field name applied)."""
+    return {field: getattr(args, dest) for dest, field in _RUN_CONFIG_OPTIONS.items()
+            if getattr(args, dest) is not None}
+
+
+def _resume_conflicts(sim, args: argparse.Namespace) -> list[str]:
+    """Options given with --resume that disagree with the checkpoint's configuration."""
+    bad = []
+    for dest, field in _RUN_CONFIG_OPTIONS.items():
+        given = getattr(args, dest)
+        if given is not None and given != getattr(sim.config, field):
+            bad.append(f"--{dest.replace('_', '-')} {given} (checkpoint: "
+                       f"{getattr(sim.config, field)})")
+    for dest in ("shear_rate", "radius"):
+        given = getattr(args, dest)
+        if given is not None and given != getattr(sim.params, dest):
+            bad.append(f"--{dest.replace('_', '-')} {given} (checkpoint: "
+                       f"{getattr(sim.params, dest)})")
+    return bad
 
 
 @contextlib.contextmanager
@@ -117,8 +172,13 @@ def _run(args: argparse.Namespace) -> int:
     from heteroagg.simulation import Simulation, SimulationConfig
 
     out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
     ck = out / CHECKPOINT_NAME
+    if args.x_a is None and not (args.resume and ck.exists()):
+        print("error: --x-a is required for a new run"
+              + (f" (no checkpoint in {out} to resume)" if args.resume else ""),
+              file=sys.stderr)
+        return 2
+    out.mkdir(parents=True, exist_ok=True)
     progress = sys.stderr.isatty() if args.progress is None else args.progress
     if not progress:
         # Batch runs (no terminal): the checkpoint lines are the progress report.
@@ -128,30 +188,24 @@ def _run(args: argparse.Namespace) -> int:
     try:
         if args.resume and ck.exists():
             sim = Simulation.from_checkpoint(ck)
+            conflicts = _resume_conflicts(sim, args)
+            if conflicts:
+                print(f"error: {ck}: options disagree with the run being resumed: "
+                      + "; ".join(conflicts), file=sys.stderr)
+                return 2
             if args.wall_time_limit is not None:
                 # A session limit, not part of the run's identity: the new one applies.
                 sim = Simulation(sim.config.replace(wall_time_limit=args.wall_time_limit),
                                  sim.params)
-            log.info("resuming %s (stored configuration; options other than "
-                     "--wall-time-limit ignored)", ck)
+            log.info("resuming %s with its stored configuration", ck)
             result = sim.run(progress=progress, checkpoint=ck, resume=True)
         else:
             if ck.exists():
                 print(f"error: {ck} exists; use --resume to continue it or choose another --out",
                       file=sys.stderr)
                 return 2
-            cfg = SimulationConfig(
-                x_a=args.x_a, n_particles=args.n_particles, seed=args.seed,
-                strain_end=args.strain_end, max_encounters=args.max_encounters,
-                wall_time_limit=args.wall_time_limit, encounter_model=args.model,
-                volume_fraction=args.volume_fraction, zeta=args.zeta,
-                sample_every=args.sample_every, snapshot_every=args.snapshot_every,
-                restructure_strain=args.restructure_strain,
-                max_encounter_strain=args.max_encounter_strain,
-                checkpoint_every=args.checkpoint_every,
-                surface_orientations=args.surface_orientations,
-                surface_darts=args.surface_darts, contact_gap=args.contact_gap,
-            )
+            cfg = SimulationConfig(wall_time_limit=args.wall_time_limit,
+                                   **_given_config_options(args))
             params = _physical_params(args.shear_rate, args.radius)
             result = Simulation(cfg, params).run(progress=progress, checkpoint=ck)
     except KeyboardInterrupt:
