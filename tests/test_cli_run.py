@@ -120,3 +120,32 @@ def test_resume_takes_a_new_wall_time_limit(tmp_path):
     p = run_cli("run", *common, "--resume", "--wall-time-limit", "600")
     assert p.returncode == 0 and p.stdout.startswith("strain_end"), p.stdout + p.stderr
     assert ha.read_results(tmp_path / "r").complete
+
+
+def test_plot_reads_the_newer_of_results_and_checkpoint(tmp_path):
+    """`heteroagg plot DIR` plots a run that is still going (or was interrupted) from its
+    checkpoint when that is newer than the result tables, else from the tables."""
+    import os
+
+    from heteroagg.simulation import Simulation, SimulationConfig
+
+    d = tmp_path / "run"
+    d.mkdir()
+    cfg = SimulationConfig(x_a=0.85, n_particles=60, strain_end=3e3, encounter_model="ballistic",
+                           surface_orientations=2, surface_darts=100)
+    tables = Simulation(cfg.replace(seed=1)).run()
+    tables.write_parquet(d)
+    ck = d / cli.CHECKPOINT_NAME
+    Simulation(cfg.replace(seed=2)).run(checkpoint=ck)
+    parquet = [d / f"{n}.parquet" for n in ("timeseries", "events", "clusters", "particles")]
+    t = max(p.stat().st_mtime for p in parquet)
+    os.utime(ck, (t + 10, t + 10))
+    assert cli._latest_result(d).seed == 2  # checkpoint newer: the run's latest state
+    os.utime(ck, (t - 10, t - 10))
+    assert cli._latest_result(d).seed == 1  # results newer: the tables
+    only_ck = tmp_path / "only_checkpoint"
+    only_ck.mkdir()
+    os.replace(ck, only_ck / cli.CHECKPOINT_NAME)
+    assert cli._latest_result(only_ck).seed == 2
+    assert cli.main(["plot", str(only_ck), str(d), "--out", str(tmp_path / "figs")]) == 0
+    assert (tmp_path / "figs" / "fig5_mean_size.png").is_file()

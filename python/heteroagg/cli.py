@@ -266,7 +266,11 @@ def cmd_status(args: argparse.Namespace) -> int:
 
 
 def add_plot_parser(sub) -> None:
-    p = sub.add_parser("plot", help="Figs 4–6 from result directories")
+    p = sub.add_parser(
+        "plot", help="Figs 4–6 from result directories",
+        description="Figs 4–6 from result directories. A directory whose checkpoint is newer "
+                    "than its results (a run still going, or stopped by Ctrl-C or SIGTERM) is "
+                    "plotted from the checkpoint: the state it has reached.")
     p.add_argument("dirs", type=Path, nargs="+", help="result directories (realizations)")
     p.add_argument("--out", type=Path, default=None, help="figure directory (default: first DIR)")
     p.add_argument("--eta-ab", type=float, default=1.0,
@@ -275,12 +279,26 @@ def add_plot_parser(sub) -> None:
     p.set_defaults(func=cmd_plot)
 
 
+def _latest_result(directory: Path):
+    """The results of a run directory, or the state in its checkpoint if that is newer (the run
+    was resumed or interrupted after its results were written, or has none yet)."""
+    from heteroagg.io import RESULT_TABLES, read_results
+    from heteroagg.simulation import read_checkpoint
+
+    ck = directory / CHECKPOINT_NAME
+    tables = [directory / f"{name}.parquet" for name in RESULT_TABLES]
+    if ck.is_file():
+        if not all(t.is_file() for t in tables) or (
+                ck.stat().st_mtime > max(t.stat().st_mtime for t in tables)):
+            return read_checkpoint(ck)[0]
+    return read_results(directory)
+
+
 def cmd_plot(args: argparse.Namespace) -> int:
     from heteroagg import plots_mc
-    from heteroagg.io import read_results
 
     try:
-        results = [read_results(d) for d in args.dirs]
+        results = [_latest_result(d) for d in args.dirs]
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
