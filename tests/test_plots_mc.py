@@ -66,3 +66,25 @@ def test_plots(results):
     assert len(fig.axes) == 2 and len(fig.axes[0].lines) == 4
     with pytest.raises(ValueError):
         plots_mc.plot_mean_size([])
+
+
+def test_mean_size_realizations_and_plateau(results):
+    """`realizations=True` adds one thin line per realization; `plateau=True` puts a dot at
+    the plateau onset of a realization that levels off (⟨P⟩ = 1 + A(1 − e^(−s/τ)): onset
+    τ ln 10 + window/2, analysis tested in test_analysis_*) and none on those still growing."""
+    import dataclasses
+
+    ax = plots_mc.plot_mean_size(results, realizations=True)
+    assert len(ax.lines) == 2 + 8
+    s = np.linspace(0.0, 1e5, 1001)
+    tau = 1e4
+    base = results[4]  # x_A = 0.85
+    ts = pl.DataFrame({"encounter": np.arange(s.size) * 10, "strain": s,
+                       "mean_size": 1 + 1.5 * (1 - np.exp(-s / tau))})
+    levelled = dataclasses.replace(base, timeseries=ts)
+    ax = plots_mc.plot_mean_size([levelled], plateau=True)
+    dots = [ln for ln in ax.lines if ln.get_marker() == "o"]
+    assert len(dots) == 1
+    assert dots[0].get_xdata()[0] == pytest.approx(tau * math.log(10) + 1e4 / 2, rel=0.01)
+    ax = plots_mc.plot_mean_size(results[:4], plateau=True)  # ballistic: still growing
+    assert not [ln for ln in ax.lines if ln.get_marker() == "o"]

@@ -275,6 +275,10 @@ def add_plot_parser(sub) -> None:
     p.add_argument("--out", type=Path, default=None, help="figure directory (default: first DIR)")
     p.add_argument("--eta-ab", type=float, default=1.0,
                    help="η_AB for the eq 12 curve of Fig. 4 (from the efficiency map)")
+    p.add_argument("--realizations", action="store_true",
+                   help="Fig. 5: draw every realization next to the mean")
+    p.add_argument("--plateau", action="store_true",
+                   help="Fig. 5: mark the plateau onset of each realization that has one")
     p.add_argument("--format", default="png")
     p.set_defaults(func=cmd_plot)
 
@@ -309,7 +313,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
     ax = plots_mc.plot_monomer_decay(results, eta_ab=args.eta_ab)
     written.append(out / f"fig4_monomer_decay.{args.format}")
     ax.figure.savefig(written[-1], dpi=150, bbox_inches="tight")
-    ax = plots_mc.plot_mean_size(results)
+    ax = plots_mc.plot_mean_size(results, realizations=args.realizations, plateau=args.plateau)
     written.append(out / f"fig5_mean_size.{args.format}")
     ax.figure.savefig(written[-1], dpi=150, bbox_inches="tight")
     fig = plots_mc.plot_size_classes(results)

@@ -141,15 +141,33 @@ def plot_monomer_decay(results: Any, ax=None, *, n_fit: int = 8, eta_ab: float |
     return ax
 
 
-def plot_mean_size(results: Any, ax=None):
-    """Paper Fig. 5: number-average size ⟨P⟩ against γ̇t, one curve per (x_A, γ̇). Returns
-    the Axes."""
+def plot_mean_size(results: Any, ax=None, realizations: bool = False,
+                   plateau: bool = False):
+    """Paper Fig. 5: number-average size ⟨P⟩ against γ̇t, one curve per (x_A, γ̇): the mean
+    over its realizations (at equal encounter index, so over the strain all of them reached).
+
+    ``realizations=True`` also draws every realization (thin, same colour), to its own end.
+    ``plateau=True`` marks, on each realization that has one, the plateau onset of
+    :func:`heteroagg.analysis.plateau_onset` (defaults) by a dot. Returns the Axes."""
+    from heteroagg.analysis import plateau_onset
+
     plt = _pyplot()
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 4.5))
     for key, rs in group_results(results).items():
         ts = average_timeseries(rs)
-        ax.plot(ts["strain"].to_numpy(), ts["mean_size"].to_numpy(), "-", label=_label(key))
+        (line,) = ax.plot(ts["strain"].to_numpy(), ts["mean_size"].to_numpy(), "-",
+                          label=_label(key) + (f" (mean of {len(rs)})" if len(rs) > 1 else ""))
+        for r in rs:
+            t = r.timeseries
+            if realizations and len(rs) > 1:
+                ax.plot(t["strain"].to_numpy(), t["mean_size"].to_numpy(), "-", lw=0.6,
+                        alpha=0.6, color=line.get_color())
+            onset = plateau_onset(t) if plateau and t.height >= 3 else None
+            if onset is not None:
+                s = t["strain"].to_numpy()
+                p = t["mean_size"].to_numpy()
+                ax.plot([onset], [np.interp(onset, s, p)], "o", color=line.get_color(), ms=5)
     ax.set_xlabel("γ̇t")
     ax.set_ylabel("⟨P⟩")
     ax.legend(fontsize=8)
