@@ -119,25 +119,18 @@ def add_run_parser(sub) -> None:
 
 
 def _given_config_options(args: argparse.Namespace) -> dict:
-    """SimulationConfig fields set on the command line (dest -> field name applied)."""
+    """SimulationConfig field -> value for the options set on the command line."""
     return {field: getattr(args, dest) for dest, field in _RUN_CONFIG_OPTIONS.items()
             if getattr(args, dest) is not None}
 
 
 def _resume_conflicts(sim, args: argparse.Namespace) -> list[str]:
     """Options given with --resume that disagree with the checkpoint's configuration."""
-    bad = []
-    for dest, field in _RUN_CONFIG_OPTIONS.items():
-        given = getattr(args, dest)
-        if given is not None and given != getattr(sim.config, field):
-            bad.append(f"--{dest.replace('_', '-')} {given} (checkpoint: "
-                       f"{getattr(sim.config, field)})")
-    for dest in ("shear_rate", "radius"):
-        given = getattr(args, dest)
-        if given is not None and given != getattr(sim.params, dest):
-            bad.append(f"--{dest.replace('_', '-')} {given} (checkpoint: "
-                       f"{getattr(sim.params, dest)})")
-    return bad
+    stored = [(dest, getattr(sim.config, field)) for dest, field in _RUN_CONFIG_OPTIONS.items()]
+    stored += [(dest, getattr(sim.params, dest)) for dest in ("shear_rate", "radius")]
+    return [f"--{dest.replace('_', '-')} {getattr(args, dest)} (checkpoint: {value})"
+            for dest, value in stored
+            if getattr(args, dest) is not None and getattr(args, dest) != value]
 
 
 @contextlib.contextmanager
