@@ -31,10 +31,13 @@ __all__ = [
     "SurfaceCounts",
     "analyse_clusters",
     "coordination_numbers",
+    "gyration_tensor",
     "minority_coordination",
     "outer_radius",
+    "principal_radii",
     "radius_of_gyration",
     "random_rotations",
+    "shape_anisotropy",
     "surface_composition",
     "surface_counts",
     "three_particle_angles",
@@ -283,6 +286,40 @@ def radius_of_gyration(positions, radius=1.0, include_sphere_inertia: bool = Fal
     return float(_core.analysis_radius_of_gyration(pos, a, bool(include_sphere_inertia)))
 
 
+def gyration_tensor(positions, radius=1.0, include_sphere_inertia: bool = False) -> np.ndarray:
+    """Gyration tensor S = mean_p (x_p − x_cm)(x_p − x_cm)ᵀ of the centres, shape (3, 3), in the
+    unit of the positions squared; its trace is R_g². With ``include_sphere_inertia=True`` each
+    solid sphere's own (1/5)a² is added on the diagonal (trace then matches
+    :func:`radius_of_gyration` with the same flag).
+    """
+    pos = _positions(positions, allow_empty=False)
+    a = _positive(radius, "radius")
+    return np.asarray(_core.analysis_gyration_tensor(pos, a, bool(include_sphere_inertia)))
+
+
+def principal_radii(positions, radius=1.0, include_sphere_inertia: bool = False) -> np.ndarray:
+    """Principal radii of gyration R_1 ≤ R_2 ≤ R_3, the square roots of the eigenvalues of
+    :func:`gyration_tensor`; R_1² + R_2² + R_3² = R_g². A straight chain of N centres spaced d
+    has (0, 0, d √((N² − 1)/12)).
+    """
+    pos = _positions(positions, allow_empty=False)
+    a = _positive(radius, "radius")
+    return np.asarray(_core.analysis_principal_radii(pos, a, bool(include_sphere_inertia)))
+
+
+def shape_anisotropy(positions, radius=1.0, include_sphere_inertia: bool = False) -> float:
+    """Relative shape anisotropy κ² = 1 − 3(λ1λ2 + λ2λ3 + λ3λ1)/(λ1 + λ2 + λ3)² of the
+    gyration tensor, λ its eigenvalues (Theodorou & Suter, Macromolecules 18, 1206 (1985)).
+
+    0 for equal principal moments (regular octahedron, isotropic cloud), 1/4 for a regular
+    planar polygon, 1 for a straight chain. NaN for a lone sphere unless
+    ``include_sphere_inertia=True``.
+    """
+    pos = _positions(positions, allow_empty=False)
+    a = _positive(radius, "radius")
+    return float(_core.analysis_shape_anisotropy(pos, a, bool(include_sphere_inertia)))
+
+
 # ------------------------------------------------------------------------------ many clusters
 PARTICLE_COLUMNS = ("snapshot", "aggregate", "type", "x", "y", "z")
 
@@ -294,6 +331,10 @@ _RESULT_SCHEMA = {
     "n_B": pl.Int64,
     "R_outer": pl.Float64,
     "R_g": pl.Float64,
+    "R_g1": pl.Float64,
+    "R_g2": pl.Float64,
+    "R_g3": pl.Float64,
+    "anisotropy": pl.Float64,
     "n_c_minority_mean": pl.Float64,
     "theta_mean": pl.Float64,
     "theta_std": pl.Float64,
@@ -318,9 +359,12 @@ def analyse_clusters(
     """Structure of every aggregate in a particles table (SPEC §7 "per aggregate").
 
     ``particles`` has columns (snapshot, aggregate, type, x, y, z): one row per primary particle,
+    as in a simulation's ``result.particles`` (where the aggregate column is called ``id``),
     ``type`` 0/1 (or "A"/"B"), positions in the unit of ``radius``. Aggregates with fewer than
     ``min_size`` particles are skipped (SPEC: P ≥ 2). Returns one row per (snapshot, aggregate),
-    sorted by them, with P, n_A, n_B, R_outer, R_g, n_c_minority_mean (mean contacts per B),
+    sorted by them, with P, n_A, n_B, R_outer, R_g, R_g1 ≤ R_g2 ≤ R_g3 (principal radii of
+    gyration, :func:`principal_radii`), anisotropy (κ², :func:`shape_anisotropy`),
+    n_c_minority_mean (mean contacts per B),
     theta_mean / theta_std (θ_ABA in degrees, population std), n_theta (number of ABA triples),
     phi_a (paper's dart method) and phi_a_accessible (probe method), each φ only if named in
     ``methods``. Undefined values (no B, no ABA triple, φ not requested, no dart hit the
@@ -332,6 +376,9 @@ def analyse_clusters(
     """
     if not isinstance(particles, pl.DataFrame):
         raise ValueError(f"particles: expected a polars DataFrame, got {type(particles).__name__}")
+    if "aggregate" not in particles.columns and "id" in particles.columns:
+        # A simulation's particles table (SimulationResult.particles) names the aggregate "id".
+        particles = particles.rename({"id": "aggregate"})
     missing = [c for c in PARTICLE_COLUMNS if c not in particles.columns]
     if missing:
         raise ValueError(f"particles: missing columns {missing}")
@@ -404,7 +451,8 @@ class ClusterStructure:
 
     After :meth:`compute`, the attributes hold the results (unit of the positions, degrees):
     ``coordination``, ``minority_coordination``, ``angles`` (θ_ABA), ``phi_a``,
-    ``phi_a_accessible``, ``outer_radius``, ``radius_of_gyration``.
+    ``phi_a_accessible``, ``outer_radius``, ``radius_of_gyration``, ``principal_radii``
+    (R_1 ≤ R_2 ≤ R_3) and ``anisotropy`` (κ²).
     """
 
     radius: float
@@ -426,6 +474,8 @@ class ClusterStructure:
         self.phi_a_accessible = surface_composition(pos, t, a, "accessible", **kw)
         self.outer_radius = outer_radius(pos, a)
         self.radius_of_gyration = radius_of_gyration(pos, a)
+        self.principal_radii = principal_radii(pos, a)
+        self.anisotropy = shape_anisotropy(pos, a)
         return self
 
     def plot(self, kind: str = "3d", ax=None):

@@ -356,7 +356,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
 
 /// Bindings of `crate::analysis` (SPEC §7). Lengths in the unit of the positions.
 mod analysis_py {
-    use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
+    use numpy::{
+        IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3,
+    };
     use pyo3::exceptions::PyValueError;
     use pyo3::prelude::*;
     use pyo3::types::PyDict;
@@ -548,6 +550,56 @@ mod analysis_py {
         .map_err(to_py_err)
     }
 
+    #[pyfunction]
+    #[pyo3(signature = (positions, radius, include_sphere_inertia=false))]
+    fn analysis_gyration_tensor<'py>(
+        py: Python<'py>,
+        positions: PyReadonlyArray2<'py, f64>,
+        radius: f64,
+        include_sphere_inertia: bool,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let s = analysis::gyration_tensor(
+            &points("positions", &positions)?,
+            radius,
+            include_sphere_inertia,
+        )
+        .map_err(to_py_err)?;
+        let rows: Vec<Vec<f64>> = s.iter().map(|r| r.to_vec()).collect();
+        PyArray2::from_vec2(py, &rows).map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    #[pyfunction]
+    #[pyo3(signature = (positions, radius, include_sphere_inertia=false))]
+    fn analysis_principal_radii<'py>(
+        py: Python<'py>,
+        positions: PyReadonlyArray2<'py, f64>,
+        radius: f64,
+        include_sphere_inertia: bool,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let r = analysis::principal_radii(
+            &points("positions", &positions)?,
+            radius,
+            include_sphere_inertia,
+        )
+        .map_err(to_py_err)?;
+        Ok(PyArray1::from_vec(py, r.to_vec()))
+    }
+
+    #[pyfunction]
+    #[pyo3(signature = (positions, radius, include_sphere_inertia=false))]
+    fn analysis_shape_anisotropy(
+        positions: PyReadonlyArray2<'_, f64>,
+        radius: f64,
+        include_sphere_inertia: bool,
+    ) -> PyResult<f64> {
+        analysis::shape_anisotropy(
+            &points("positions", &positions)?,
+            radius,
+            include_sphere_inertia,
+        )
+        .map_err(to_py_err)
+    }
+
     /// Batch analysis of clusters stored back to back: cluster c is rows
     /// offsets[c]..offsets[c+1] of `positions`/`types`. Returns a dict of column arrays.
     #[pyfunction]
@@ -617,6 +669,13 @@ mod analysis_py {
         d.set_item("n_B", PyArray1::from_vec(py, col_u(|r| r.n_b)))?;
         d.set_item("R_outer", PyArray1::from_vec(py, col_f(|r| r.r_outer)))?;
         d.set_item("R_g", PyArray1::from_vec(py, col_f(|r| r.r_g)))?;
+        d.set_item("R_g1", PyArray1::from_vec(py, col_f(|r| r.r_principal[0])))?;
+        d.set_item("R_g2", PyArray1::from_vec(py, col_f(|r| r.r_principal[1])))?;
+        d.set_item("R_g3", PyArray1::from_vec(py, col_f(|r| r.r_principal[2])))?;
+        d.set_item(
+            "anisotropy",
+            PyArray1::from_vec(py, col_f(|r| r.anisotropy)),
+        )?;
         d.set_item(
             "n_c_minority_mean",
             PyArray1::from_vec(py, col_f(|r| r.n_c_minority_mean)),
@@ -643,6 +702,9 @@ mod analysis_py {
         m.add_function(wrap_pyfunction!(analysis_surface_composition, m)?)?;
         m.add_function(wrap_pyfunction!(analysis_outer_radius, m)?)?;
         m.add_function(wrap_pyfunction!(analysis_radius_of_gyration, m)?)?;
+        m.add_function(wrap_pyfunction!(analysis_gyration_tensor, m)?)?;
+        m.add_function(wrap_pyfunction!(analysis_principal_radii, m)?)?;
+        m.add_function(wrap_pyfunction!(analysis_shape_anisotropy, m)?)?;
         m.add_function(wrap_pyfunction!(analysis_analyse_clusters, m)?)?;
         Ok(())
     }

@@ -3,7 +3,10 @@
 use rayon::prelude::*;
 
 use super::contacts::{angles_from_contacts, contact_list_unchecked, minority_mean};
-use super::shape::{outer_radius_unchecked, radius_of_gyration_unchecked};
+use super::shape::{
+    outer_radius_unchecked, principal_radii_unchecked, radius_of_gyration_unchecked,
+    shape_anisotropy_unchecked,
+};
 use super::surface::{counts_unchecked, mean_phi, SurfaceMethod};
 use super::{validate_cluster, validate_contact_gap, TYPE_A, TYPE_B};
 use crate::error::{HeteroaggError, Result};
@@ -57,6 +60,10 @@ pub struct ClusterStructure {
     pub r_outer: f64,
     /// Radius of gyration (see [`AnalysisOptions::include_sphere_inertia`]).
     pub r_g: f64,
+    /// Principal radii of gyration R_1 ≤ R_2 ≤ R_3 (same sphere-inertia flag as `r_g`).
+    pub r_principal: [f64; 3],
+    /// Relative shape anisotropy κ² ∈ [0, 1] of the gyration tensor (0 isotropic, 1 a rod).
+    pub anisotropy: f64,
     /// Mean number of contacts of the B particles.
     pub n_c_minority_mean: f64,
     /// Mean and population standard deviation (ddof = 0) of θ_ABA in degrees.
@@ -161,6 +168,8 @@ fn analyse_one(
         n_b,
         r_outer: outer_radius_unchecked(pos, radius),
         r_g: radius_of_gyration_unchecked(pos, radius, opts.include_sphere_inertia),
+        r_principal: principal_radii_unchecked(pos, radius, opts.include_sphere_inertia),
+        anisotropy: shape_anisotropy_unchecked(pos, radius, opts.include_sphere_inertia),
         n_c_minority_mean: minority_mean(&cl, ty),
         theta_mean,
         theta_std,

@@ -1,6 +1,6 @@
 //! Cluster structure analysis (SPEC §7): coordination numbers, three-particle angles, surface
-//! composition by the dart method, outer radius and radius of gyration, and a batch over many
-//! clusters.
+//! composition by the dart method, outer radius, radius of gyration and the shape of the gyration
+//! tensor, and a batch over many clusters.
 //!
 //! Conventions shared by every function here:
 //! - `positions` are particle centres in any length unit; `radius` (the common primary-particle
@@ -22,7 +22,10 @@ pub use batch::{analyse_clusters, AnalysisOptions, ClusterStructure};
 pub use contacts::{
     contact_list, coordination_numbers, minority_coordination, three_particle_angles, ContactList,
 };
-pub use shape::{centre_of_mass, outer_radius, radius_of_gyration};
+pub use shape::{
+    centre_of_mass, gyration_tensor, outer_radius, principal_radii, radius_of_gyration,
+    shape_anisotropy,
+};
 pub use surface::{
     random_rotation, random_rotations, surface_composition, surface_counts,
     surface_counts_for_rotations, SurfaceMethod, ViewCounts,
