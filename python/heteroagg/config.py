@@ -92,21 +92,10 @@ class PhysicalParams:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            name = f.name
-            raw = getattr(self, name)
-            if isinstance(raw, bool) or not isinstance(raw, numbers.Real):
-                raise ValueError(f"{name}: must be a real number, got {raw!r}")
-            value = float(raw)
-            if not math.isfinite(value):
-                raise ValueError(f"{name}: must be finite, got {raw!r}")
-            lo, lo_incl, hi, hi_incl = _BOUNDS[name]
-            if value < lo or (value == lo and not lo_incl):
-                op = ">=" if lo_incl else ">"
-                raise ValueError(f"{name}: must be {op} {lo:g}, got {value!r}")
-            if hi is not None and (value > hi or (value == hi and not hi_incl)):
-                op = "<=" if hi_incl else "<"
-                raise ValueError(f"{name}: must be {op} {hi:g}, got {value!r}")
-            object.__setattr__(self, name, value)
+            lo, lo_incl, hi, hi_incl = _BOUNDS[f.name]
+            value = _real(f.name, getattr(self, f.name), lo, hi, lo_open=not lo_incl,
+                          hi_open=not hi_incl)
+            object.__setattr__(self, f.name, value)
 
     # ---- derived quantities -------------------------------------------------------------
     @property
@@ -175,9 +164,24 @@ def _is_int(v: Any) -> bool:
 
 
 def _is_real(v: Any) -> bool:
-    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(
-        v, (bool, np.bool_)
-    )
+    """A real number that is not a bool (Python or numpy ints and floats, fractions)."""
+    return isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_))
+
+
+def _real(name: str, raw: Any, lo: float | None = None, hi: float | None = None,
+          lo_open: bool = True, hi_open: bool = False) -> float:
+    """``raw`` as a float, or ValueError naming ``name``: a finite real number (not a bool)
+    within [lo, hi], each end open or closed as asked (None: no bound)."""
+    if not _is_real(raw):
+        raise ValueError(f"{name}: must be a finite real number, got {raw!r}")
+    v = float(raw)
+    if not math.isfinite(v):
+        raise ValueError(f"{name}: must be a finite real number, got {raw!r}")
+    if lo is not None and math.isfinite(lo) and (v < lo or (lo_open and v == lo)):
+        raise ValueError(f"{name}: must be {'>' if lo_open else '≥'} {lo:g}, got {v!r}")
+    if hi is not None and (v > hi or (hi_open and v == hi)):
+        raise ValueError(f"{name}: must be {'<' if hi_open else '≤'} {hi:g}, got {v!r}")
+    return v
 
 
 @dataclass(frozen=True)
@@ -233,15 +237,8 @@ class SimulationConfig:
     def __post_init__(self) -> None:
         def real(name: str, lo: float | None = None, hi: float | None = None,
                  lo_open: bool = True, hi_open: bool = False) -> None:
-            v = getattr(self, name)
-            if not _is_real(v) or not math.isfinite(float(v)):
-                raise ValueError(f"{name}: must be a finite number, got {v!r}")
-            v = float(v)
-            if lo is not None and (v < lo or (lo_open and v == lo)):
-                raise ValueError(f"{name}: must be {'>' if lo_open else '≥'} {lo}, got {v}")
-            if hi is not None and (v > hi or (hi_open and v == hi)):
-                raise ValueError(f"{name}: must be {'<' if hi_open else '≤'} {hi}, got {v}")
-            object.__setattr__(self, name, v)
+            object.__setattr__(self, name, _real(name, getattr(self, name), lo, hi, lo_open,
+                                                 hi_open))
 
         def integer(name: str, lo: int, optional: bool = False) -> None:
             v = getattr(self, name)

@@ -22,7 +22,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import logging
-import math
 import os
 import time
 from collections.abc import Callable
@@ -40,6 +39,7 @@ from heteroagg.config import (
     SimulationConfig,
     _is_int,
     _is_real,
+    _real,
 )
 
 __all__ = [
@@ -85,10 +85,7 @@ def _params_to_dict(params: Any) -> dict[str, Any]:
     else:
         d = {"radius": params.radius, "shear_rate": params.shear_rate}
     for name in ("radius", "shear_rate"):
-        v = d.get(name, getattr(params, name, None))
-        if not _is_real(v) or not math.isfinite(float(v)) or float(v) <= 0:
-            raise ValueError(f"params.{name}: must be a finite number > 0, got {v!r}")
-        d[name] = float(v)
+        d[name] = _real(f"params.{name}", d.get(name, getattr(params, name, None)), 0.0)
     return d
 
 
