@@ -2,7 +2,7 @@
 
 import numpy as np
 import polars as pl
-from heteroagg.bench import SIZE_CLASSES, _plateau, encounter_cost_by_size
+from heteroagg.bench.population import SIZE_CLASSES, _plateau, encounter_cost_by_size
 
 
 def test_encounter_cost_by_size_classes():

@@ -1,6 +1,6 @@
 """Smoke test of the sweep benchmark (tiny runs, one worker, no Dask)."""
 
-from heteroagg.bench import _format_rows, bench_sweep
+from heteroagg.bench.sweep import _format_rows, bench_sweep
 
 
 def test_bench_sweep_rows():

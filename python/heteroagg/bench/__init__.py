@@ -1,0 +1,51 @@
+"""Benchmarks: ``python -m heteroagg.bench <subcommand>``.
+
+Subcommands: ``hydro`` (SD velocities vs the bare dense algebra), ``mc`` (ballistic MC
+events per second), ``sweep`` (local pool vs serial, Dask overhead), ``analysis`` (structure
+analysis), ``efficiency`` (one efficiency map on 1 and 2 threads, implicit vs explicit
+DEM), ``population`` (SD-DEM Monte Carlo: encounter cost by cluster size, one long
+realization, parallel efficiency). Each family is a module of this package that registers its
+subcommand through an ``add_<name>_parser(subparsers)`` function (see ``SUBCOMMANDS``).
+Timings on a shared machine are noisy: medians of repeats are reported.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Sequence
+
+from heteroagg.bench.analysis import add_analysis_parser, bench_analysis
+from heteroagg.bench.efficiency import add_efficiency_parser, bench_efficiency
+from heteroagg.bench.hydro import (
+    add_hydro_parser,
+    add_hydro_threads_parser,
+    bench_dense_threads,
+    bench_hydro,
+    compact_cluster,
+)
+from heteroagg.bench.mc import add_mc_parser, bench_mc
+from heteroagg.bench.population import add_population_parser, bench_population
+from heteroagg.bench.snapshots import add_snapshots_parser, bench_snapshots
+from heteroagg.bench.sweep import add_sweep_parser, bench_sweep
+
+__all__ = ["SUBCOMMANDS", "bench_analysis", "bench_dense_threads", "bench_efficiency",
+           "bench_hydro", "bench_mc", "bench_population", "bench_snapshots", "bench_sweep",
+           "compact_cluster", "main"]
+
+#: Subcommand registrars, one per benchmark module.
+SUBCOMMANDS = [add_hydro_parser, add_hydro_threads_parser, add_mc_parser, add_sweep_parser,
+               add_analysis_parser, add_efficiency_parser, add_snapshots_parser,
+               add_population_parser]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m heteroagg.bench")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for add in SUBCOMMANDS:
+        add(sub)
+    args = parser.parse_args(argv)
+    result = args.func(args)
+    if result is not None:
+        print(json.dumps(result, indent=2, default=str))
+    return 0

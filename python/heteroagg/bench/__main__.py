@@ -1,0 +1,7 @@
+"""``python -m heteroagg.bench <subcommand>``."""
+
+import sys
+
+from heteroagg.bench import main
+
+sys.exit(main())
