@@ -55,3 +55,13 @@ def test_bad_input_names_the_argument():
         growth_rate(ts, window=-1.0)
     with pytest.raises(ValueError, match="timeseries"):
         growth_rate({"strain": [0.0, 1.0], "mean_size": [1.0, 1.1]})
+
+
+def test_plateau_onset_hold_requires_the_run_to_go_on_past_it():
+    ts = saturating()
+    onset = plateau_onset(ts, fraction=0.1, window=200.0)
+    end = float(np.asarray(ts["strain"])[-1])
+    assert plateau_onset(ts, 0.1, 200.0, hold=end - onset) == onset
+    assert plateau_onset(ts, 0.1, 200.0, hold=end - onset + 1.0) is None
+    with pytest.raises(ValueError, match="hold"):
+        plateau_onset(ts, hold=-1.0)

@@ -23,6 +23,7 @@ import numpy as np
 import polars as pl
 
 from heteroagg import _core
+from heteroagg.config import _real
 
 __all__ = [
     "ClusterStructure",
@@ -526,17 +527,21 @@ def growth_rate(timeseries, window: float | None = None, column: str = "mean_siz
 
 
 def plateau_onset(timeseries, fraction: float = 0.1, window: float | None = None,
-                  column: str = "mean_size") -> float | None:
+                  column: str = "mean_size", hold: float = 0.0) -> float | None:
     """Strain γ̇t from which ⟨P⟩ has levelled off (the size stabilisation of Fig. 5): the first
     sample after which the running growth rate (:func:`growth_rate`, same ``window``) stays at
     or below ``fraction`` of its maximum for the rest of the run. Windows that reach past either
     end of the run are not used. None if the rate is still above that level at the end.
+
+    ``hold`` (strain, default 0): report the onset only if the run goes on at least this far
+    past it, so that a low rate in the last few windows alone does not count as a plateau.
 
     For ⟨P⟩ = 1 + A(1 − e^(−s/τ)) the onset is τ ln(1/fraction) + window/2: the peak rate is
     that of the first full window, centred at window/2 (tested).
     """
     if not (0.0 < fraction < 1.0):
         raise ValueError(f"fraction: must be in (0, 1), got {fraction!r}")
+    hold = _real("hold", hold, 0.0, lo_open=False)
     s, slope = growth_rate(timeseries, window, column)
     w = (s[-1] - s[0]) / 10.0 if window is None else float(window)
     inside = (s - w / 2 >= s[0]) & (s + w / 2 <= s[-1]) & np.isfinite(slope)
@@ -546,8 +551,8 @@ def plateau_onset(timeseries, fraction: float = 0.1, window: float | None = None
     peak = float(np.max(ki))
     if peak <= 0:
         return None
-    above = np.nonzero(ki > fraction * peak)[0]
-    if above.size == 0:
-        return float(si[0])
-    last = int(above[-1])
-    return None if last == si.size - 1 else float(si[last + 1])
+    last = int(np.nonzero(ki > fraction * peak)[0][-1])  # the peak itself is above
+    if last == si.size - 1:
+        return None
+    onset = float(si[last + 1])
+    return onset if s[-1] - onset >= hold else None
