@@ -50,7 +50,8 @@ def _fake_map(pa, pb, radius):
 
 
 @pytest.mark.parametrize("name", ["monomer_decay", "mean_size", "size_classes", "gallery",
-                                  "surface", "surface_accessible", "coordination", "angle"])
+                                  "surface", "surface_accessible", "coordination", "angle",
+                                  "anisotropy"])
 def test_figures_write_png(results, name, tmp_path):
     hetero, _ = plots.split_homoaggregation(results)
     draw = {
@@ -63,8 +64,26 @@ def test_figures_write_png(results, name, tmp_path):
             results, column="phi_a_accessible"),
         "coordination": lambda: plots.plot_coordination(results),
         "angle": lambda: plots.plot_three_particle_angle(results),
+        "anisotropy": lambda: plots.plot_shape_anisotropy(results),
     }[name]
     _png(draw(), tmp_path / f"{name}.png")
+
+
+def test_shape_columns_come_from_the_stored_coordinates(results):
+    from heteroagg import analysis
+    from heteroagg.plots_figures import _cluster_rows
+
+    r = results[2]  # x_A = 0.85, seed 1
+    rows = _cluster_rows([r], shape=True)
+    assert rows.height == r.clusters.height and rows["anisotropy"].null_count() == 0
+    last = rows.filter(pl.col("snapshot") == rows["snapshot"].max()).sort("size").row(
+        -1, named=True)
+    p = r.particles.filter((pl.col("snapshot") == last["snapshot"]) & (pl.col("id") == last["id"]))
+    xyz = p.select("x", "y", "z").to_numpy()
+    assert last["size"] == p.height >= 3
+    assert last["anisotropy"] == pytest.approx(analysis.shape_anisotropy(xyz, 1.0, True), 1e-12)
+    assert last["R_g1"] ** 2 + last["R_g2"] ** 2 + last["R_g3"] ** 2 == pytest.approx(
+        last["r_g"] ** 2, rel=1e-12)
 
 
 def test_efficiency_figures(tmp_path):

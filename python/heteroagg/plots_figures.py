@@ -32,6 +32,7 @@ __all__ = [
     "plot_coordination",
     "plot_efficiency_curves",
     "plot_efficiency_maps",
+    "plot_shape_anisotropy",
     "plot_surface_composition",
     "plot_three_particle_angle",
     "split_homoaggregation",
@@ -127,13 +128,24 @@ def _key(r: Any) -> tuple[float, float]:
     return float(r.config.x_a), float(r.params.get("shear_rate", math.nan))
 
 
-def _cluster_rows(results: Any) -> pl.DataFrame:
+def _cluster_rows(results: Any, shape: bool = False) -> pl.DataFrame:
+    """Snapshot clusters of every run with x_a, shear_rate and realization columns; with
+    ``shape`` also R_g1..R_g3 and anisotropy computed from the stored coordinates
+    (:func:`heteroagg.analysis.analyse_clusters`, sphere term included like ``r_g``)."""
+    from heteroagg.analysis import analyse_clusters
+
     frames = []
     for k, r in enumerate(_as_list(results)):
         x_a, rate = _key(r)
         c = r.clusters
         if c.height == 0:
             continue
+        if shape:
+            sh = analyse_clusters(r.particles, 1.0, methods=(), include_sphere_inertia=True)
+            c = c.join(sh.select(pl.col("snapshot").cast(c.schema["snapshot"]),
+                                 pl.col("aggregate").cast(c.schema["id"]).alias("id"),
+                                 "R_g1", "R_g2", "R_g3", "anisotropy"),
+                       on=["snapshot", "id"], how="left")
         frames.append(c.with_columns(pl.lit(x_a).alias("x_a"), pl.lit(rate).alias("shear_rate"),
                                      pl.lit(k).alias("realization")))
     if not frames:
@@ -350,7 +362,8 @@ def plot_surface_composition(results: Any, ax=None, column: str = "phi_a"):
     return ax
 
 
-def _plot_binned(results: Any, column: str, ylabel: str, ax, bins, homo: bool):
+def _plot_binned(results: Any, column: str, ylabel: str, ax, bins, homo: bool,
+                 shape: bool = False):
     plt = _pyplot()
     hetero, ref = split_homoaggregation(results)
     if ax is None:
@@ -360,7 +373,7 @@ def _plot_binned(results: Any, column: str, ylabel: str, ax, bins, homo: bool):
     for rs, fixed in sets:
         if not rs:
             continue
-        rows = _cluster_rows(rs)
+        rows = _cluster_rows(rs, shape=shape)
         if rows.height == 0:
             continue
         if fixed is not None:
@@ -401,6 +414,16 @@ def plot_three_particle_angle(results: Any, ax=None, bins: Sequence[float] = DEF
     reference (runs with Ψ_A = Ψ_B = 0, where the A/B labels are independent of the structure,
     so θ_ABA samples all three-particle angles). Returns the Axes."""
     return _plot_binned(results, "theta_mean", "⟨θ⟩ (degrees)", ax, bins, homo=True)
+
+
+def plot_shape_anisotropy(results: Any, ax=None, bins: Sequence[float] = DEFAULT_SIZE_BINS):
+    """Relative shape anisotropy κ² of the gyration tensor (0 isotropic, 1 a straight chain;
+    :func:`heteroagg.analysis.shape_anisotropy`) of the snapshot clusters against P, error bars
+    one standard deviation over the clusters of a bin, with the homoaggregation reference if
+    given. Not a figure of the paper; κ² is computed here from the stored coordinates. Returns
+    the Axes."""
+    return _plot_binned(results, "anisotropy", "shape anisotropy κ²", ax, bins, homo=True,
+                        shape=True)
 
 
 # ------------------------------------------------------------------------------ all figures
