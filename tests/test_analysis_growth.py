@@ -3,7 +3,7 @@
 import numpy as np
 import polars as pl
 import pytest
-from heteroagg.analysis import growth_rate, plateau_onset
+from heteroagg.analysis import growth_rate, plateau_onset, relative_growth_rate
 
 
 def saturating(tau=5000.0, amp=1.5, s_end=60000.0, n=3001):
@@ -65,3 +65,15 @@ def test_plateau_onset_hold_requires_the_run_to_go_on_past_it():
     assert plateau_onset(ts, 0.1, 200.0, hold=end - onset + 1.0) is None
     with pytest.raises(ValueError, match="hold"):
         plateau_onset(ts, hold=-1.0)
+
+
+def test_relative_growth_rate_is_the_decaying_exponential():
+    # Full windows of 200 are centred in [100, 59900]; the peak is the first, so the relative
+    # rate is e^(−(s − 100)/τ) up to the O((w/τ)²) window correction, which cancels in the ratio.
+    s, rel = relative_growth_rate(saturating(), 200.0)
+    assert s[0] == pytest.approx(100.0) and s[-1] == pytest.approx(59900.0)
+    assert rel[0] == 1.0
+    # atol: the running sums of growth_rate cancel to ~1e-8 of the peak rate far out in the tail
+    np.testing.assert_allclose(rel, np.exp(-(s - 100.0) / 5000.0), rtol=1e-6, atol=1e-7)
+    assert relative_growth_rate({"strain": [0.0, 1.0, 2.0], "mean_size": [1.0, 1.0, 1.0]},
+                                1.0)[0].size == 0

@@ -43,12 +43,22 @@ def test_status_command(runs, capsys):
     assert cli.main(["status", str(d / "partial"), str(d / "complete")]) == 0
     out = capsys.readouterr().out
     lines = out.splitlines()
-    assert len(lines) == 6, out
+    assert len(lines) == 8, out
     assert "x_A = 0.7, N0 = 400, seed 4, ballistic" in lines[0]
     assert lines[1].strip().startswith(f"resumable: {partial} encounters")
-    assert lines[4].strip().startswith(f"complete (strain_end): {complete.events.height} "
+    assert lines[5].strip().startswith(f"complete (strain_end): {complete.events.height} "
                                        "encounters")
-    assert "of 1.5e+04 (" in lines[4] and "checkpoint written" in lines[5]
+    assert "of 1.5e+04 (" in lines[5] and "checkpoint written" in lines[6]
+    # the growth line agrees with analysis.relative_growth_rate / plateau_onset
+    ts = complete.timeseries
+    rel = ha.analysis.relative_growth_rate(ts, 3000.0)[1][-1]
+    assert cli.main(["status", str(d / "complete"), "--window", "3000", "--fraction", "0.5",
+                     "--hold", "1000"]) == 0
+    growth = capsys.readouterr().out.splitlines()[-1].strip()
+    assert growth.startswith(f"growth of <P> over windows of 3e+03: last window {rel:.2f} of ")
+    onset = ha.analysis.plateau_onset(ts, 0.5, 3000.0, hold=1000.0)
+    assert growth.endswith(f"plateau from γ̇t = {onset:.4g}" if onset is not None
+                           else "no plateau (rate ≤ 0.5 of peak, held 1e+03)")
 
 
 def test_status_errors(tmp_path, capsys):

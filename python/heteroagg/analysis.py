@@ -38,6 +38,7 @@ __all__ = [
     "principal_radii",
     "radius_of_gyration",
     "random_rotations",
+    "relative_growth_rate",
     "shape_anisotropy",
     "surface_composition",
     "surface_counts",
@@ -526,6 +527,20 @@ def growth_rate(timeseries, window: float | None = None, column: str = "mean_siz
     return s, slope
 
 
+def relative_growth_rate(timeseries, window: float | None = None,
+                         column: str = "mean_size") -> tuple[np.ndarray, np.ndarray]:
+    """The growth rate of :func:`growth_rate` over the full windows only (those that reach
+    past neither end of the run), divided by its maximum: (window centres γ̇t, rate / peak).
+    Empty arrays if no full window exists or ⟨P⟩ never grows. The last value says how close
+    a run is to its plateau."""
+    s, slope = growth_rate(timeseries, window, column)
+    w = (s[-1] - s[0]) / 10.0 if window is None else float(window)
+    inside = (s - w / 2 >= s[0]) & (s + w / 2 <= s[-1]) & np.isfinite(slope)
+    if not np.any(inside) or float(np.max(slope[inside])) <= 0:
+        return np.array([]), np.array([])
+    return s[inside], slope[inside] / float(np.max(slope[inside]))
+
+
 def plateau_onset(timeseries, fraction: float = 0.1, window: float | None = None,
                   column: str = "mean_size", hold: float = 0.0) -> float | None:
     """Strain γ̇t from which ⟨P⟩ has levelled off (the size stabilisation of Fig. 5): the first
@@ -542,17 +557,12 @@ def plateau_onset(timeseries, fraction: float = 0.1, window: float | None = None
     if not (0.0 < fraction < 1.0):
         raise ValueError(f"fraction: must be in (0, 1), got {fraction!r}")
     hold = _real("hold", hold, 0.0, lo_open=False)
-    s, slope = growth_rate(timeseries, window, column)
-    w = (s[-1] - s[0]) / 10.0 if window is None else float(window)
-    inside = (s - w / 2 >= s[0]) & (s + w / 2 <= s[-1]) & np.isfinite(slope)
-    if not np.any(inside):
+    si, rel = relative_growth_rate(timeseries, window, column)
+    if si.size == 0:
         return None
-    si, ki = s[inside], slope[inside]
-    peak = float(np.max(ki))
-    if peak <= 0:
-        return None
-    last = int(np.nonzero(ki > fraction * peak)[0][-1])  # the peak itself is above
+    last = int(np.nonzero(rel > fraction)[0][-1])  # the peak itself is above
     if last == si.size - 1:
         return None
     onset = float(si[last + 1])
-    return onset if s[-1] - onset >= hold else None
+    end = float(np.asarray(timeseries["strain"], dtype=float)[-1])
+    return onset if end - onset >= hold else None

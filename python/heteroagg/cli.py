@@ -5,7 +5,7 @@ Subcommands register themselves through ``add_<name>_parser(subparsers)`` functi
 
     heteroagg run --x-a 0.85 --n-particles 200 --seed 1 --strain-end 2e4 --model ballistic \\
         --out DIR [--resume]
-    heteroagg status DIR [DIR ...]
+    heteroagg status DIR [DIR ...] [--window W --fraction F --hold H]
     heteroagg plot DIR [DIR ...] [--out FIGDIR]
     heteroagg efficiency-map --psi-alpha 40 --psi-beta -40 --out map.parquet --plot map.png
     heteroagg figures --runs DIR --out FIGDIR
@@ -220,6 +220,12 @@ def add_status_parser(sub) -> None:
     p = sub.add_parser("status", help="state of runs from their checkpoints (nothing is run)")
     p.add_argument("runs", type=Path, nargs="+",
                    help="run directories (with checkpoint.hamc) or checkpoint files")
+    p.add_argument("--window", type=float, default=None,
+                   help="strain window of the growth rate of <P> (default: 1/10 of the run)")
+    p.add_argument("--fraction", type=float, default=0.1,
+                   help="plateau: rate at or below this fraction of its peak (default 0.1)")
+    p.add_argument("--hold", type=float, default=0.0,
+                   help="plateau: strain the run must go on past the onset (default 0)")
     p.set_defaults(func=cmd_status)
 
 
@@ -255,7 +261,27 @@ def cmd_status(args: argparse.Namespace) -> int:
         age = time.time() - ck.stat().st_mtime
         print(f"  engine wall time {_hours(float(result.events['wall_time'].sum()))}; "
               f"checkpoint written {_hours(age)} ago")
+        print(f"  {_growth_summary(result.timeseries, args.window, args.fraction, args.hold)}")
     return rc
+
+
+def _growth_summary(ts, window: float | None, fraction: float, hold: float) -> str:
+    """One line on the growth of <P>: the rate over the last full window relative to its peak
+    and the plateau onset of :func:`heteroagg.analysis.plateau_onset` (same arguments)."""
+    from heteroagg.analysis import plateau_onset, relative_growth_rate
+
+    if ts.height < 3:
+        return "growth of <P>: too few samples"
+    w = (ts["strain"][-1] - ts["strain"][0]) / 10.0 if window is None else float(window)
+    _, rel = relative_growth_rate(ts, window)
+    if rel.size == 0:
+        return f"growth of <P>: no full window of {w:.3g} with growth"
+    last = rel[-1]
+    onset = plateau_onset(ts, fraction, window, hold=hold)
+    where = (f"plateau from γ̇t = {onset:.4g}" if onset is not None
+             else f"no plateau (rate ≤ {fraction:g} of peak{f', held {hold:.3g}' if hold else ''})")
+    return (f"growth of <P> over windows of {w:.3g}: last window {last:.2f} of the peak rate; "
+            f"{where}")
 
 
 def add_plot_parser(sub) -> None:
