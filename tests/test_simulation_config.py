@@ -27,7 +27,7 @@ def test_defaults_and_round_trip():
         ("x_a", -0.1), ("x_a", 1.01), ("x_a", math.nan), ("x_a", "0.5"),
         ("n_particles", 1), ("n_particles", 2.5), ("n_particles", True),
         ("volume_fraction", 0.0), ("volume_fraction", 1.0),
-        ("zeta", 0.0), ("zeta", math.inf),
+        ("zeta", 0.0), ("zeta", math.inf), ("zeta", 10**400), ("zeta", True),
         ("seed", -1), ("seed", 1.5), ("seed", 2**64),
         ("strain_end", 0.0), ("strain_end", -5.0),
         ("max_encounters", 0), ("wall_time_limit", 0.0),

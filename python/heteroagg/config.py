@@ -172,9 +172,10 @@ def _real(name: str, raw: Any, lo: float | None = None, hi: float | None = None,
           lo_open: bool = True, hi_open: bool = False) -> float:
     """``raw`` as a float, or ValueError naming ``name``: a finite real number (not a bool)
     within [lo, hi], each end open or closed as asked (None: no bound)."""
-    if not _is_real(raw):
-        raise ValueError(f"{name}: must be a finite real number, got {raw!r}")
-    v = float(raw)
+    try:
+        v = float(raw) if _is_real(raw) else math.nan
+    except OverflowError:  # an int beyond the float range
+        v = math.inf
     if not math.isfinite(v):
         raise ValueError(f"{name}: must be a finite real number, got {raw!r}")
     if lo is not None and math.isfinite(lo) and (v < lo or (lo_open and v == lo)):
