@@ -148,5 +148,6 @@ def test_plot_reads_the_newer_of_results_and_checkpoint(tmp_path):
     os.replace(ck, only_ck / cli.CHECKPOINT_NAME)
     assert cli._latest_result(only_ck).seed == 2
     assert cli.main(["plot", str(only_ck), str(d), "--out", str(tmp_path / "figs"),
-                     "--realizations", "--plateau"]) == 0
+                     "--realizations", "--plateau", "--plateau-window", "5000",
+                     "--plateau-hold", "1000"]) == 0
     assert (tmp_path / "figs" / "fig5_mean_size.png").is_file()

@@ -86,5 +86,12 @@ def test_mean_size_realizations_and_plateau(results):
     dots = [ln for ln in ax.lines if ln.get_marker() == "o"]
     assert len(dots) == 1
     assert dots[0].get_xdata()[0] == pytest.approx(tau * math.log(10) + 1e4 / 2, rel=0.01)
+    # keyword arguments reach plateau_onset: another window moves the dot, a hold longer than
+    # the run after the onset removes it
+    ax = plots_mc.plot_mean_size([levelled], plateau={"window": 2e4})
+    dots = [ln for ln in ax.lines if ln.get_marker() == "o"]
+    assert dots[0].get_xdata()[0] == pytest.approx(tau * math.log(10) + 2e4 / 2, rel=0.01)
+    ax = plots_mc.plot_mean_size([levelled], plateau={"hold": 8e4})
+    assert not [ln for ln in ax.lines if ln.get_marker() == "o"]
     ax = plots_mc.plot_mean_size(results[:4], plateau=True)  # ballistic: still growing
     assert not [ln for ln in ax.lines if ln.get_marker() == "o"]

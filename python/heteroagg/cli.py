@@ -298,6 +298,10 @@ def add_plot_parser(sub) -> None:
                    help="Fig. 5: draw every realization next to the mean")
     p.add_argument("--plateau", action="store_true",
                    help="Fig. 5: mark the plateau onset of each realization that has one")
+    p.add_argument("--plateau-window", type=float, default=None,
+                   help="strain window of the plateau test (default: 1/10 of each run)")
+    p.add_argument("--plateau-hold", type=float, default=0.0,
+                   help="strain a run must go on past its plateau onset (default 0)")
     p.add_argument("--format", default="png")
     p.set_defaults(func=cmd_plot)
 
@@ -332,7 +336,9 @@ def cmd_plot(args: argparse.Namespace) -> int:
     ax = plots_mc.plot_monomer_decay(results, eta_ab=args.eta_ab)
     written.append(out / f"fig4_monomer_decay.{args.format}")
     ax.figure.savefig(written[-1], dpi=150, bbox_inches="tight")
-    ax = plots_mc.plot_mean_size(results, realizations=args.realizations, plateau=args.plateau)
+    plateau = ({"window": args.plateau_window, "hold": args.plateau_hold} if args.plateau
+               else False)
+    ax = plots_mc.plot_mean_size(results, realizations=args.realizations, plateau=plateau)
     written.append(out / f"fig5_mean_size.{args.format}")
     ax.figure.savefig(written[-1], dpi=150, bbox_inches="tight")
     fig = plots_mc.plot_size_classes(results)

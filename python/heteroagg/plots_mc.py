@@ -142,14 +142,20 @@ def plot_monomer_decay(results: Any, ax=None, *, n_fit: int = 8, eta_ab: float |
 
 
 def plot_mean_size(results: Any, ax=None, realizations: bool = False,
-                   plateau: bool = False):
+                   plateau: bool | dict = False):
     """Paper Fig. 5: number-average size ⟨P⟩ against γ̇t, one curve per (x_A, γ̇): the mean
     over its realizations (at equal encounter index, so over the strain all of them reached).
 
     ``realizations=True`` also draws every realization (thin, same colour), to its own end.
     ``plateau=True`` marks, on each realization that has one, the plateau onset of
-    :func:`heteroagg.analysis.plateau_onset` (defaults) by a dot. Returns the Axes."""
+    :func:`heteroagg.analysis.plateau_onset` by a dot; a dict instead of True is passed to it as
+    keyword arguments (e.g. ``{"window": 1e4, "hold": 2e4}``). Returns the Axes."""
     from heteroagg.analysis import plateau_onset
+
+    if isinstance(plateau, dict):
+        plateau_kw, plateau = dict(plateau), True
+    else:
+        plateau_kw = {}
 
     plt = _pyplot()
     if ax is None:
@@ -163,7 +169,7 @@ def plot_mean_size(results: Any, ax=None, realizations: bool = False,
             if realizations and len(rs) > 1:
                 ax.plot(t["strain"].to_numpy(), t["mean_size"].to_numpy(), "-", lw=0.6,
                         alpha=0.6, color=line.get_color())
-            onset = plateau_onset(t) if plateau and t.height >= 3 else None
+            onset = plateau_onset(t, **plateau_kw) if plateau and t.height >= 3 else None
             if onset is not None:
                 s = t["strain"].to_numpy()
                 p = t["mean_size"].to_numpy()
