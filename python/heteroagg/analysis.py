@@ -288,15 +288,19 @@ def radius_of_gyration(positions, radius=1.0, include_sphere_inertia: bool = Fal
     return float(_core.analysis_radius_of_gyration(pos, a, bool(include_sphere_inertia)))
 
 
+def _gyration(positions, radius, include_sphere_inertia):
+    pos = _positions(positions, allow_empty=False)
+    a = _positive(radius, "radius")
+    return _core.analysis_gyration(pos, a, bool(include_sphere_inertia))
+
+
 def gyration_tensor(positions, radius=1.0, include_sphere_inertia: bool = False) -> np.ndarray:
     """Gyration tensor S = mean_p (x_p − x_cm)(x_p − x_cm)ᵀ of the centres, shape (3, 3), in the
     unit of the positions squared; its trace is R_g². With ``include_sphere_inertia=True`` each
     solid sphere's own (1/5)a² is added on the diagonal (trace then matches
     :func:`radius_of_gyration` with the same flag).
     """
-    pos = _positions(positions, allow_empty=False)
-    a = _positive(radius, "radius")
-    return np.asarray(_core.analysis_gyration_tensor(pos, a, bool(include_sphere_inertia)))
+    return np.asarray(_gyration(positions, radius, include_sphere_inertia)[0])
 
 
 def principal_radii(positions, radius=1.0, include_sphere_inertia: bool = False) -> np.ndarray:
@@ -304,9 +308,7 @@ def principal_radii(positions, radius=1.0, include_sphere_inertia: bool = False)
     :func:`gyration_tensor`; R_1² + R_2² + R_3² = R_g². A straight chain of N centres spaced d
     has (0, 0, d √((N² − 1)/12)).
     """
-    pos = _positions(positions, allow_empty=False)
-    a = _positive(radius, "radius")
-    return np.asarray(_core.analysis_principal_radii(pos, a, bool(include_sphere_inertia)))
+    return np.asarray(_gyration(positions, radius, include_sphere_inertia)[1])
 
 
 def shape_anisotropy(positions, radius=1.0, include_sphere_inertia: bool = False) -> float:
@@ -317,9 +319,7 @@ def shape_anisotropy(positions, radius=1.0, include_sphere_inertia: bool = False
     planar polygon, 1 for a straight chain. NaN for a lone sphere unless
     ``include_sphere_inertia=True``.
     """
-    pos = _positions(positions, allow_empty=False)
-    a = _positive(radius, "radius")
-    return float(_core.analysis_shape_anisotropy(pos, a, bool(include_sphere_inertia)))
+    return float(_gyration(positions, radius, include_sphere_inertia)[2])
 
 
 # ------------------------------------------------------------------------------ many clusters

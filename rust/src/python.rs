@@ -550,54 +550,26 @@ mod analysis_py {
         .map_err(to_py_err)
     }
 
+    /// Gyration tensor (3×3), principal radii of gyration (ascending) and shape anisotropy κ²
+    /// of one cluster, one validation and one tensor for all three.
     #[pyfunction]
     #[pyo3(signature = (positions, radius, include_sphere_inertia=false))]
-    fn analysis_gyration_tensor<'py>(
+    #[allow(clippy::type_complexity)]
+    fn analysis_gyration<'py>(
         py: Python<'py>,
         positions: PyReadonlyArray2<'py, f64>,
         radius: f64,
         include_sphere_inertia: bool,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let s = analysis::gyration_tensor(
-            &points("positions", &positions)?,
-            radius,
-            include_sphere_inertia,
-        )
-        .map_err(to_py_err)?;
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>, f64)> {
+        let p = points("positions", &positions)?;
+        let s = analysis::gyration_tensor(&p, radius, include_sphere_inertia).map_err(to_py_err)?;
+        let r = analysis::principal_radii(&p, radius, include_sphere_inertia).map_err(to_py_err)?;
+        let k =
+            analysis::shape_anisotropy(&p, radius, include_sphere_inertia).map_err(to_py_err)?;
         let rows: Vec<Vec<f64>> = s.iter().map(|r| r.to_vec()).collect();
-        PyArray2::from_vec2(py, &rows).map_err(|e| PyValueError::new_err(e.to_string()))
-    }
-
-    #[pyfunction]
-    #[pyo3(signature = (positions, radius, include_sphere_inertia=false))]
-    fn analysis_principal_radii<'py>(
-        py: Python<'py>,
-        positions: PyReadonlyArray2<'py, f64>,
-        radius: f64,
-        include_sphere_inertia: bool,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let r = analysis::principal_radii(
-            &points("positions", &positions)?,
-            radius,
-            include_sphere_inertia,
-        )
-        .map_err(to_py_err)?;
-        Ok(PyArray1::from_vec(py, r.to_vec()))
-    }
-
-    #[pyfunction]
-    #[pyo3(signature = (positions, radius, include_sphere_inertia=false))]
-    fn analysis_shape_anisotropy(
-        positions: PyReadonlyArray2<'_, f64>,
-        radius: f64,
-        include_sphere_inertia: bool,
-    ) -> PyResult<f64> {
-        analysis::shape_anisotropy(
-            &points("positions", &positions)?,
-            radius,
-            include_sphere_inertia,
-        )
-        .map_err(to_py_err)
+        let tensor =
+            PyArray2::from_vec2(py, &rows).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok((tensor, PyArray1::from_vec(py, r.to_vec()), k))
     }
 
     /// Batch analysis of clusters stored back to back: cluster c is rows
@@ -702,9 +674,7 @@ mod analysis_py {
         m.add_function(wrap_pyfunction!(analysis_surface_composition, m)?)?;
         m.add_function(wrap_pyfunction!(analysis_outer_radius, m)?)?;
         m.add_function(wrap_pyfunction!(analysis_radius_of_gyration, m)?)?;
-        m.add_function(wrap_pyfunction!(analysis_gyration_tensor, m)?)?;
-        m.add_function(wrap_pyfunction!(analysis_principal_radii, m)?)?;
-        m.add_function(wrap_pyfunction!(analysis_shape_anisotropy, m)?)?;
+        m.add_function(wrap_pyfunction!(analysis_gyration, m)?)?;
         m.add_function(wrap_pyfunction!(analysis_analyse_clusters, m)?)?;
         Ok(())
     }
