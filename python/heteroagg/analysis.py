@@ -496,6 +496,12 @@ class ClusterStructure:
 
 
 # ------------------------------------------------------------------------------ growth kinetics
+def default_window(strain) -> float:
+    """The default growth-rate window: a tenth of the strain span of the samples."""
+    s = np.asarray(strain, dtype=float)
+    return float(s[-1] - s[0]) / 10.0
+
+
 def growth_rate(timeseries, window: float | None = None, column: str = "mean_size"):
     """Running growth rate d⟨P⟩/d(γ̇t) of a timeseries (Fig. 5): least-squares slope of
     ``column`` against ``strain`` over the samples in [s − window/2, s + window/2] around each
@@ -509,8 +515,7 @@ def growth_rate(timeseries, window: float | None = None, column: str = "mean_siz
         raise ValueError("timeseries: needs at least 3 samples of strain and " + column)
     if np.any(np.diff(s) < 0) or not np.all(np.isfinite(s)) or not np.all(np.isfinite(p)):
         raise ValueError("timeseries: strain must be finite and non-decreasing, values finite")
-    span = float(s[-1] - s[0])
-    w = span / 10.0 if window is None else float(window)
+    w = default_window(s) if window is None else float(window)
     if not (w > 0 and np.isfinite(w)):
         raise ValueError(f"window: must be finite and > 0, got {window!r}")
     lo = np.searchsorted(s, s - w / 2, side="left")
@@ -534,7 +539,7 @@ def relative_growth_rate(timeseries, window: float | None = None,
     Empty arrays if no full window exists or ⟨P⟩ never grows. The last value says how close
     a run is to its plateau."""
     s, slope = growth_rate(timeseries, window, column)
-    w = (s[-1] - s[0]) / 10.0 if window is None else float(window)
+    w = default_window(s) if window is None else float(window)
     inside = (s - w / 2 >= s[0]) & (s + w / 2 <= s[-1]) & np.isfinite(slope)
     if not np.any(inside) or float(np.max(slope[inside])) <= 0:
         return np.array([]), np.array([])

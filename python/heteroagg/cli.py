@@ -268,11 +268,11 @@ def cmd_status(args: argparse.Namespace) -> int:
 def _growth_summary(ts, window: float | None, fraction: float, hold: float) -> str:
     """One line on the growth of <P>: the rate over the last full window relative to its peak
     and the plateau onset of :func:`heteroagg.analysis.plateau_onset` (same arguments)."""
-    from heteroagg.analysis import plateau_onset, relative_growth_rate
+    from heteroagg.analysis import default_window, plateau_onset, relative_growth_rate
 
     if ts.height < 3:
         return "growth of <P>: too few samples"
-    w = (ts["strain"][-1] - ts["strain"][0]) / 10.0 if window is None else float(window)
+    w = default_window(ts["strain"]) if window is None else float(window)
     _, rel = relative_growth_rate(ts, window)
     if rel.size == 0:
         return f"growth of <P>: no full window of {w:.3g} with growth"
