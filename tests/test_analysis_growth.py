@@ -3,7 +3,7 @@
 import numpy as np
 import polars as pl
 import pytest
-from heteroagg.analysis import growth_rate, plateau_onset, relative_growth_rate
+from heteroagg.analysis import earliest_plateau, growth_rate, plateau_onset, relative_growth_rate
 
 
 def saturating(tau=5000.0, amp=1.5, s_end=60000.0, n=3001):
@@ -77,3 +77,58 @@ def test_relative_growth_rate_is_the_decaying_exponential():
     np.testing.assert_allclose(rel, np.exp(-(s - 100.0) / 5000.0), rtol=1e-6, atol=1e-7)
     assert relative_growth_rate({"strain": [0.0, 1.0, 2.0], "mean_size": [1.0, 1.0, 1.0]},
                                 1.0)[0].size == 0
+
+
+def ramp_onset(fraction, end, window):
+    """Onset for a ramp that stops at `end` and stays flat: the least-squares slope over a
+    window centred at end − v·window, relative to the ramp's, is 1/2 + 3v/2 − 2v³
+    (|v| ≤ 1/2; the integral of the window's moment over the kink)."""
+    roots = np.roots([-2.0, 0.0, 1.5, 0.5 - fraction])
+    v = float(next(r.real for r in roots if abs(r.imag) < 1e-12 and abs(r.real) <= 0.5))
+    return end - v * window
+
+
+@pytest.mark.parametrize("fraction", [0.1, 0.3])
+def test_earliest_plateau_of_a_ramp_that_is_still_growing(fraction):
+    # A run that ends while ⟨P⟩ still rises at its peak rate: the projection continues it flat.
+    s = np.arange(0.0, 10000.0 + 0.5, 1.0)
+    ts = {"strain": s, "mean_size": 1.0 + 2e-4 * s}
+    assert plateau_onset(ts, fraction, 1000.0) is None
+    proj = earliest_plateau(ts, fraction, 1000.0, hold=3000.0)
+    # sample spacing 1 (the onset is the sample after the last window above), and the discrete
+    # least-squares slope differs from the continuous one by O(spacing/window): ±3
+    assert proj.onset == pytest.approx(ramp_onset(fraction, 1e4, 1000.0), abs=3.0)
+    assert proj.reported_at == proj.onset + 3000.0
+
+
+def test_earliest_plateau_of_a_run_already_flat_is_its_onset():
+    ts = saturating()
+    onset = plateau_onset(ts, fraction=0.1, window=200.0)
+    proj = earliest_plateau(ts, 0.1, 200.0, hold=1000.0)
+    # the last half window is flat to 1e-5 of the peak rate: the continuation changes nothing
+    assert proj.onset == onset and proj.reported_at == onset + 1000.0
+    assert plateau_onset(ts, 0.1, 200.0, hold=1000.0) == onset
+
+
+def test_earliest_plateau_is_postponed_by_a_late_aggregation():
+    ts = saturating()
+    p = np.asarray(ts["mean_size"]).copy()
+    base = earliest_plateau(ts, 0.1, 200.0)
+    p[-3:] += 0.05  # one aggregation event two samples before the end
+    late = earliest_plateau({"strain": ts["strain"], "mean_size": p}, 0.1, 200.0)
+    end = float(ts["strain"][-1])
+    # the windows containing the jump, centred up to half a window past it, are above 0.1
+    assert base.onset < end - 100.0 and end < late.onset <= end + 100.0 + 20.0
+
+
+def test_earliest_plateau_none_and_bad_input():
+    flat = {"strain": [0.0, 1.0, 2.0, 3.0], "mean_size": [1.0] * 4}
+    assert earliest_plateau(flat, 0.1, 1.0) is None
+    with pytest.raises(ValueError, match="fraction"):
+        earliest_plateau(saturating(), 0.0)
+    with pytest.raises(ValueError, match="hold"):
+        earliest_plateau(saturating(), hold=-2.0)
+    with pytest.raises(ValueError, match="window"):
+        earliest_plateau(saturating(), window=float("nan"))
+    with pytest.raises(ValueError, match="timeseries"):
+        earliest_plateau({"strain": [0.0, 1.0], "mean_size": [1.0, 1.1]})

@@ -43,12 +43,15 @@ def test_status_command(runs, capsys):
     assert cli.main(["status", str(d / "partial"), str(d / "complete")]) == 0
     out = capsys.readouterr().out
     lines = out.splitlines()
-    assert len(lines) == 8, out
+    # a resumable run has a fifth line, the plateau projection; a complete one has not
+    assert len(lines) == 9, out
     assert "x_A = 0.7, N0 = 400, seed 4, ballistic" in lines[0]
     assert lines[1].strip().startswith(f"resumable: {partial} encounters")
-    assert lines[5].strip().startswith(f"complete (strain_end): {complete.events.height} "
+    assert lines[4].strip().startswith("if it aggregates no more: plateau onset γ̇t = ")
+    assert lines[6].strip().startswith(f"complete (strain_end): {complete.events.height} "
                                        "encounters")
-    assert "of 1.5e+04 (" in lines[5] and "checkpoint written" in lines[6]
+    assert "of 1.5e+04 (" in lines[6] and "checkpoint written" in lines[7]
+    assert "aggregates no more" not in out.split("complete (strain_end)")[1]
     # the growth line agrees with analysis.relative_growth_rate / plateau_onset
     ts = complete.timeseries
     rel = ha.analysis.relative_growth_rate(ts, 3000.0)[1][-1]
@@ -59,6 +62,24 @@ def test_status_command(runs, capsys):
     onset = ha.analysis.plateau_onset(ts, 0.5, 3000.0, hold=1000.0)
     assert growth.endswith(f"plateau from γ̇t = {onset:.4g}" if onset is not None
                            else "no plateau (rate ≤ 0.5 of peak, held 1e+03)")
+
+
+def test_status_plateau_projection(runs, capsys):
+    d, partial, complete = runs
+    res, p = ha.read_checkpoint(d / "partial" / cli.CHECKPOINT_NAME)
+    assert cli.main(["status", str(d / "partial"), "--window", "500", "--hold", "4000"]) == 0
+    line = capsys.readouterr().out.splitlines()[-1].strip()
+    proj = ha.analysis.earliest_plateau(res.timeseries, 0.1, 500.0, hold=4000.0)
+    assert proj.reported_at == proj.onset + 4000.0
+    assert line.startswith(f"if it aggregates no more: plateau onset γ̇t = {proj.onset:.4g}, "
+                           f"reported from γ̇t = {proj.reported_at:.4g} (")
+    # the cost: engine seconds per unit strain over the last window, times the strain to go
+    end = p["strain"]
+    ev = res.events.filter(res.events["strain"] > end - 500.0)
+    cost = float(ev["wall_time"].sum()) / 500.0
+    more = proj.reported_at - end
+    assert f"{more:.3g} more strain, " in line
+    assert line.endswith(f"at the {cost:.3g} s per unit strain of the last 500)")
 
 
 def test_status_errors(tmp_path, capsys):

@@ -27,6 +27,8 @@ from heteroagg.config import _real
 
 __all__ = [
     "ClusterStructure",
+    "PlateauProjection",
+    "earliest_plateau",
     "growth_rate",
     "plateau_onset",
     "SurfaceCounts",
@@ -571,3 +573,50 @@ def plateau_onset(timeseries, fraction: float = 0.1, window: float | None = None
     onset = float(si[last + 1])
     end = float(np.asarray(timeseries["strain"], dtype=float)[-1])
     return onset if end - onset >= hold else None
+
+
+class PlateauProjection(NamedTuple):
+    """Result of :func:`earliest_plateau` (strains γ̇t)."""
+
+    onset: float
+    """Plateau onset of :func:`plateau_onset` if the run aggregated no more."""
+    reported_at: float
+    """Strain the run must reach for ``plateau_onset(..., hold=hold)`` to report it:
+    onset + hold."""
+
+
+def earliest_plateau(timeseries, fraction: float = 0.1, window: float | None = None,
+                     column: str = "mean_size", hold: float = 0.0) -> PlateauProjection | None:
+    """The soonest :func:`plateau_onset` (same arguments) could report a plateau: the onset it
+    would find if ``column`` stayed at its last value from the end of the run on, i.e. if no
+    further aggregation took place. A later aggregation event can only postpone it (unless it
+    raised the peak rate itself).
+
+    The run is continued flat, sampled at the median strain spacing of its last 50 samples
+    (the spacing of a population that no longer changes) until the first flat window is full.
+    The windows that reach past the end of the run, which :func:`plateau_onset` leaves out,
+    are thus counted too: growth in the last half window delays the projected onset as it will
+    delay the real one. ``window`` defaults to that of the run itself (:func:`default_window`
+    of its strains). None if ``column`` never grows.
+    """
+    if not (0.0 < fraction < 1.0):
+        raise ValueError(f"fraction: must be in (0, 1), got {fraction!r}")
+    hold = _real("hold", hold, 0.0, lo_open=False)
+    s = np.asarray(timeseries["strain"], dtype=float)
+    p = np.asarray(timeseries[column], dtype=float)
+    if s.ndim != 1 or s.shape != p.shape or s.size < 3:
+        raise ValueError("timeseries: needs at least 3 samples of strain and " + column)
+    w = default_window(s) if window is None else float(window)
+    if not (w > 0 and np.isfinite(w)):
+        raise ValueError(f"window: must be finite and > 0, got {window!r}")
+    ds = float(np.median(np.diff(s[-51:])))
+    if not ds > 0:
+        ds = w / 100.0
+    n_ext = min(int(np.ceil(1.5 * w / ds)) + 2, 1_000_000)
+    ext = s[-1] + (1.5 * w + 2 * ds) * np.arange(1, n_ext + 1) / n_ext
+    flat = {"strain": np.concatenate((s, ext)),
+            column: np.concatenate((p, np.full(ext.size, p[-1])))}
+    onset = plateau_onset(flat, fraction, w, column)
+    if onset is None:
+        return None
+    return PlateauProjection(onset, onset + hold)

@@ -262,7 +262,35 @@ def cmd_status(args: argparse.Namespace) -> int:
         print(f"  engine wall time {_hours(float(result.events['wall_time'].sum()))}; "
               f"checkpoint written {_hours(age)} ago")
         print(f"  {_growth_summary(result.timeseries, args.window, args.fraction, args.hold)}")
+        if not p["done"]:
+            print(f"  {_plateau_projection(result, args.window, args.fraction, args.hold)}")
     return rc
+
+
+def _plateau_projection(result, window: float | None, fraction: float, hold: float) -> str:
+    """One line on :func:`heteroagg.analysis.earliest_plateau`: the soonest the plateau test
+    could pass, and what getting there costs at the engine time per unit strain of the last
+    window (the summed encounter wall times)."""
+    from heteroagg.analysis import default_window, earliest_plateau
+
+    ts, ev = result.timeseries, result.events
+    if ts.height < 3 or ev.height == 0:
+        return "plateau projection: too few samples"
+    proj = earliest_plateau(ts, fraction, window, hold=hold)
+    if proj is None:
+        return "plateau projection: <P> has not grown"
+    end = float(ev["strain"][-1])  # the last encounter (the last sample may be earlier)
+    w = default_window(ts["strain"]) if window is None else float(window)
+    span = min(w, end - float(ts["strain"][0]))
+    recent = ev.filter(ev["strain"] > end - span)
+    cost = float(recent["wall_time"].sum()) / span if span > 0 else float("nan")
+    line = (f"if it aggregates no more: plateau onset γ̇t = {proj.onset:.4g}, reported from "
+            f"γ̇t = {proj.reported_at:.4g}")
+    more = proj.reported_at - end
+    if more <= 0:
+        return line + " (reached)"
+    return (line + f" ({more:.3g} more strain, {_hours(more * cost)} at the {cost:.3g} s per "
+            f"unit strain of the last {span:.3g})")
 
 
 def _growth_summary(ts, window: float | None, fraction: float, hold: float) -> str:
