@@ -21,6 +21,12 @@ The shielding criterion — cluster encounters (P ≥ 2 on either side) aggregat
 failure (strict, so a change that meets it is noticed): 0.0512 against 0.0442, 2.2σ. At the
 reduced sizes the fraction is 0.074 (501 encounters) at 0.5 against 0.057 (246) at 0.85, within
 1σ, because the early cluster encounters are nearly all dimer–monomer at both compositions.
+Fig. 9 criterion (full size only; the reduced clusters are too small): the minority particles
+of the 0.85 clusters have more contacts (n_c) than those of 0.5 clusters of the same size, by
+more than 3 standard errors in every class P = 3–4, 5–8, 9–16 with 5 clusters at both. Checked
+on seeds 1 and 2 (γ̇t = 2·10⁴, snapshots every 100 encounters, each cluster counted once):
+1.51 (131 clusters) against 2.16 (84) at P = 3–4, 2.24 (76) against 3.53 (41) at 5–8, 3.20 (32)
+against 4.82 (8) at 9–16; 8.9, 8.7 and 7.3 standard errors.
 """
 
 import math
@@ -36,6 +42,22 @@ def runs(x_a, n_particles, strain_end, seeds):
     return ha.run_realizations(cfg, seeds, threads=2)
 
 
+#: Cluster-size classes (inclusive) of the coordination criterion; P = 2 has n_c = 1 always.
+P_CLASSES = ((3, 4), (5, 8), (9, 16))
+
+
+def coordination_by_size(results):
+    """Per P class: the n_c_minority (contacts per B) of every cluster of the snapshots,
+    each cluster (realization, id) counted once, at its last snapshot."""
+    per_class = {c: [] for c in P_CLASSES}
+    for r in results:
+        last = r.clusters.sort("snapshot").group_by("id").last()
+        for lo, hi in P_CLASSES:
+            sel = last.filter((last["size"] >= lo) & (last["size"] <= hi))
+            per_class[(lo, hi)].extend(sel["n_c_minority"].to_list())
+    return {c: np.array(v, dtype=float) for c, v in per_class.items()}
+
+
 def summary(results):
     p_final = np.array([r.timeseries["mean_size"][-1] for r in results])
     n_cl = n_cl_agg = 0
@@ -46,7 +68,8 @@ def summary(results):
         n_cl_agg += int((cl & (ev["outcome"] == "aggregated")).sum())
     return {"p_mean": float(p_final.mean()), "p_sd": float(p_final.std(ddof=1)),
             "n_cluster_encounters": n_cl,
-            "cluster_agg_fraction": n_cl_agg / n_cl if n_cl else math.nan}
+            "cluster_agg_fraction": n_cl_agg / n_cl if n_cl else math.nan,
+            "n_c_by_size": coordination_by_size(results)}
 
 
 def check_contrast(s05, s85):
@@ -63,6 +86,21 @@ def check_shielding(s05, s85):
     assert f05 - f85 > 3 * se, (s05, s85, se)
 
 
+def check_coordination(s05, s85):
+    """Paper Fig. 9: the minority particles of the 0.85 clusters have more contacts than those
+    of the 0.5 clusters of the same size, by more than 3 standard errors of the difference of
+    the means, in every P class with at least 5 clusters at both (and at least 2 such classes)."""
+    compared = 0
+    for c in P_CLASSES:
+        a, b = s05["n_c_by_size"][c], s85["n_c_by_size"][c]
+        if a.size < 5 or b.size < 5:
+            continue
+        se = math.sqrt(a.var(ddof=1) / a.size + b.var(ddof=1) / b.size)
+        assert b.mean() - a.mean() > 3 * se, (c, a.mean(), b.mean(), se)
+        compared += 1
+    assert compared >= 2, (s05["n_c_by_size"], s85["n_c_by_size"])
+
+
 def test_sd_dem_contrast_reduced():
     check_contrast(summary(runs(0.5, 50, 8000.0, [1, 2, 3, 4])),
                    summary(runs(0.85, 50, 8000.0, [1, 2, 3, 4, 5, 6])))
@@ -73,13 +111,22 @@ def full_size():
     """Paper size: N0 = 200, γ̇t up to 2·10⁴, five realizations each (2 h on 2 cores)."""
     s05 = summary(runs(0.5, 200, 2e4, [1, 2, 3, 4, 5]))
     s85 = summary(runs(0.85, 200, 2e4, [1, 2, 3, 4, 5]))
-    print(f"\nx_A = 0.5: {s05}\nx_A = 0.85: {s85}")
+    for x_a, s in (("0.5", s05), ("0.85", s85)):
+        nc = {f"{lo}-{hi}": (v.size, round(float(v.mean()), 3)) if v.size else (0, None)
+              for (lo, hi), v in s["n_c_by_size"].items()}
+        print(f"\nx_A = {x_a}: {dict((k, v) for k, v in s.items() if k != 'n_c_by_size')}, "
+              f"n_c by P class (clusters, mean): {nc}")
     return s05, s85
 
 
 @pytest.mark.slow
 def test_sd_dem_contrast_full_size(full_size):
     check_contrast(*full_size)
+
+
+@pytest.mark.slow
+def test_sd_dem_coordination_full_size(full_size):
+    check_coordination(*full_size)
 
 
 @pytest.mark.slow
