@@ -27,6 +27,12 @@ more than 3 standard errors in every class P = 3–4, 5–8, 9–16 with 5 clust
 on seeds 1 and 2 (γ̇t = 2·10⁴, snapshots every 100 encounters, each cluster counted once):
 1.51 (131 clusters) against 2.16 (84) at P = 3–4, 2.24 (76) against 3.53 (41) at 5–8, 3.20 (32)
 against 4.82 (8) at 9–16; 8.9, 8.7 and 7.3 standard errors.
+Shielding seen on the clusters (full size only; at N0 = 50 the 0.85 runs have 8 clusters of
+P ≥ 3): the probe-accessible surface of the clusters of P ≥ 3 is richer in A than the clusters
+themselves, φ_A,acc − n_A/P, at 0.85 and not at 0.5, by more than 3 standard errors. Checked on
+the same runs: −0.003 (244 clusters) at 0.5 against +0.093 (136) at 0.85, 14 standard errors.
+The per-encounter criterion below compares the same two compositions through the aggregated
+fraction of cluster encounters, which is not yet different at γ̇t = 2·10⁴.
 """
 
 import math
@@ -58,6 +64,17 @@ def coordination_by_size(results):
     return {c: np.array(v, dtype=float) for c, v in per_class.items()}
 
 
+def surface_excess(results, p_min=3):
+    """Per cluster of P ≥ p_min (each counted once, at its last snapshot): the A fraction of its
+    probe-accessible surface minus the A fraction of its particles, φ_A,acc − n_A/P."""
+    out = []
+    for r in results:
+        last = r.clusters.sort("snapshot").group_by("id").last()
+        last = last.filter(last["size"] >= p_min)
+        out.extend((last["phi_a_accessible"] - last["n_a"] / last["size"]).to_list())
+    return np.array(out, dtype=float)
+
+
 def summary(results):
     p_final = np.array([r.timeseries["mean_size"][-1] for r in results])
     n_cl = n_cl_agg = 0
@@ -69,7 +86,8 @@ def summary(results):
     return {"p_mean": float(p_final.mean()), "p_sd": float(p_final.std(ddof=1)),
             "n_cluster_encounters": n_cl,
             "cluster_agg_fraction": n_cl_agg / n_cl if n_cl else math.nan,
-            "n_c_by_size": coordination_by_size(results)}
+            "n_c_by_size": coordination_by_size(results),
+            "surface_excess": surface_excess(results)}
 
 
 def check_contrast(s05, s85):
@@ -101,6 +119,16 @@ def check_coordination(s05, s85):
     assert compared >= 2, (s05["n_c_by_size"], s85["n_c_by_size"])
 
 
+def check_surface_enrichment(s05, s85):
+    """Shielding seen on the clusters themselves: the surface a probe can reach is richer in A
+    than the cluster at 0.85, and not at 0.5, by more than 3 standard errors of the difference
+    of the mean excesses (at least 20 clusters each)."""
+    a, b = s05["surface_excess"], s85["surface_excess"]
+    assert a.size >= 20 and b.size >= 20, (a.size, b.size)
+    se = math.sqrt(a.var(ddof=1) / a.size + b.var(ddof=1) / b.size)
+    assert b.mean() - a.mean() > 3 * se, (a.mean(), b.mean(), se)
+
+
 def test_sd_dem_contrast_reduced():
     check_contrast(summary(runs(0.5, 50, 8000.0, [1, 2, 3, 4])),
                    summary(runs(0.85, 50, 8000.0, [1, 2, 3, 4, 5, 6])))
@@ -114,8 +142,10 @@ def full_size():
     for x_a, s in (("0.5", s05), ("0.85", s85)):
         nc = {f"{lo}-{hi}": (v.size, round(float(v.mean()), 3)) if v.size else (0, None)
               for (lo, hi), v in s["n_c_by_size"].items()}
-        print(f"\nx_A = {x_a}: {dict((k, v) for k, v in s.items() if k != 'n_c_by_size')}, "
-              f"n_c by P class (clusters, mean): {nc}")
+        ex = s["surface_excess"]
+        scalars = {k: v for k, v in s.items() if k not in ("n_c_by_size", "surface_excess")}
+        print(f"\nx_A = {x_a}: {scalars}, n_c by P class (clusters, mean): {nc}, "
+              f"surface excess of A ({ex.size} clusters): {ex.mean():.4f}")
     return s05, s85
 
 
@@ -127,6 +157,11 @@ def test_sd_dem_contrast_full_size(full_size):
 @pytest.mark.slow
 def test_sd_dem_coordination_full_size(full_size):
     check_coordination(*full_size)
+
+
+@pytest.mark.slow
+def test_sd_dem_surface_enrichment_full_size(full_size):
+    check_surface_enrichment(*full_size)
 
 
 @pytest.mark.slow
