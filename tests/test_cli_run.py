@@ -122,6 +122,30 @@ def test_resume_takes_a_new_wall_time_limit(tmp_path):
     assert ha.read_results(tmp_path / "r").complete
 
 
+def test_until_plateau_new_and_resumed(tmp_path):
+    """`--until-plateau` stops a new run at its plateau sample; given with `--resume` it applies
+    to a run started without it. Settings and expected stop as in
+    test_simulation_plateau_stop.py (seed 1 passes at its 98th sample)."""
+    common = ["--x-a", "0.5", "--n-particles", "400", "--seed", "1", "--strain-end", "1e4",
+              "--model", "ballistic", "--sample-every", "5", "--snapshot-every", "50",
+              "--surface-orientations", "2", "--surface-darts", "100"]
+    plateau = ["--plateau-fraction", "0.7", "--plateau-window", "1000", "--plateau-hold", "500"]
+    p = run_cli("run", *common, "--until-plateau", *plateau, "--out", str(tmp_path / "a"))
+    assert p.returncode == 0 and p.stdout.startswith("plateau: "), p.stdout + p.stderr
+    a = ha.read_results(tmp_path / "a")
+    assert a.complete and a.timeseries.height == 98
+    assert a.config.stop_at_plateau and a.config.plateau_hold == 500.0
+    # started without the stop and cut short at once, then resumed with it
+    p = run_cli("run", *common, "--wall-time-limit", "1e-9", "--out", str(tmp_path / "c"))
+    assert p.returncode == 0 and "wall_time_limit" in p.stdout, p.stderr
+    p = run_cli("run", *common, "--resume", "--wall-time-limit", "600", "--until-plateau",
+                *plateau, "--out", str(tmp_path / "c"))
+    assert p.returncode == 0 and p.stdout.startswith("plateau: "), p.stdout + p.stderr
+    c = ha.read_results(tmp_path / "c")
+    assert c.timeseries.equals(a.timeseries)
+    assert c.events.drop("wall_time").equals(a.events.drop("wall_time"))
+
+
 def test_plot_reads_the_newer_of_results_and_checkpoint(tmp_path):
     """`heteroagg plot DIR` plots a run that is still going (or was interrupted) from its
     checkpoint when that is newer than the result tables, else from the tables."""

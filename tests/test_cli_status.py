@@ -82,6 +82,24 @@ def test_status_plateau_projection(runs, capsys):
     assert line.endswith(f"at the {cost:.3g} s per unit strain of the last 500)")
 
 
+def test_status_of_a_run_stopped_at_its_plateau(tmp_path, capsys):
+    # the stop of test_simulation_plateau_stop.py: seed 1 passes at its 98th sample
+    cfg = ha.SimulationConfig(x_a=0.5, n_particles=400, seed=1, strain_end=1e4,
+                              encounter_model="ballistic", sample_every=5, snapshot_every=50,
+                              surface_orientations=2, surface_darts=100, stop_at_plateau=True,
+                              plateau_fraction=0.7, plateau_window=1000.0, plateau_hold=500.0)
+    res = ha.Simulation(cfg).run(checkpoint=tmp_path / cli.CHECKPOINT_NAME)
+    assert res.stop_reason == "plateau"
+    assert cli.main(["status", str(tmp_path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 4, lines  # no projection line
+    assert lines[1].strip().startswith(f"complete (plateau): {res.events.height} encounters")
+    # the growth line uses the run's own plateau settings
+    onset = ha.analysis.plateau_onset(res.timeseries, 0.7, 1000.0, hold=500.0)
+    assert lines[3].strip().startswith("growth of <P> over windows of 1e+03: ")
+    assert lines[3].strip().endswith(f"plateau from γ̇t = {onset:.4g}")
+
+
 def test_status_errors(tmp_path, capsys):
     (tmp_path / "empty").mkdir()
     bad = tmp_path / "bad.hamc"

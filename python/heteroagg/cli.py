@@ -74,7 +74,8 @@ def add_run_parser(sub) -> None:
         "run", help="run one Monte Carlo realization (SPEC §6)",
         description="Run one Monte Carlo realization (SPEC §6), or continue one with --resume "
                     "(its configuration is read from the checkpoint; options given with "
-                    "--resume must agree with it, except --wall-time-limit).")
+                    "--resume must agree with it, except --wall-time-limit and the plateau "
+                    "options, which apply to the session).")
     p.add_argument("--x-a", type=float, default=None,
                    help="fraction of A (majority) particles (required for a new run)")
     p.add_argument("--n-particles", type=int, default=None,
@@ -109,6 +110,18 @@ def add_run_parser(sub) -> None:
                    help="contact definition h ≤ gap, m (default: the model's)")
     p.add_argument("--shear-rate", type=float, default=None, help="1/s (default 10)")
     p.add_argument("--radius", type=float, default=None, help="m (default 500e-9)")
+    p.add_argument("--until-plateau", action=argparse.BooleanOptionalAction, default=None,
+                   help="stop at the first sample at which analysis.plateau_onset reports a "
+                        "plateau of <P> (stop_reason 'plateau')")
+    p.add_argument("--plateau-fraction", type=float, default=None,
+                   help=f"plateau: rate at or below this fraction of its peak (default "
+                        f"{d.plateau_fraction:g})")
+    p.add_argument("--plateau-window", type=float, default=None,
+                   help=f"plateau: strain window of the growth rate (default "
+                        f"{d.plateau_window:g})")
+    p.add_argument("--plateau-hold", type=float, default=None,
+                   help=f"plateau: strain the run must go on past the onset (default "
+                        f"{d.plateau_hold:g})")
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.add_argument("--resume", action="store_true",
                    help=f"continue from OUT/{CHECKPOINT_NAME} with its stored configuration")
@@ -122,6 +135,15 @@ def _given_config_options(args: argparse.Namespace) -> dict:
     """SimulationConfig field -> value for the options set on the command line."""
     return {field: getattr(args, dest) for dest, field in _RUN_CONFIG_OPTIONS.items()
             if getattr(args, dest) is not None}
+
+
+def _session_options(args: argparse.Namespace) -> dict:
+    """The options that also apply to a resumed run (SimulationConfig field -> value): the
+    wall-time limit and the plateau stop."""
+    given = {"wall_time_limit": args.wall_time_limit, "stop_at_plateau": args.until_plateau,
+             "plateau_fraction": args.plateau_fraction, "plateau_window": args.plateau_window,
+             "plateau_hold": args.plateau_hold}
+    return {k: v for k, v in given.items() if v is not None}
 
 
 def _resume_conflicts(sim, args: argparse.Namespace) -> list[str]:
@@ -186,10 +208,10 @@ def _run(args: argparse.Namespace) -> int:
                 print(f"error: {ck}: options disagree with the run being resumed: "
                       + "; ".join(conflicts), file=sys.stderr)
                 return 2
-            if args.wall_time_limit is not None:
-                # A session limit, not part of the run's identity: the new one applies.
-                sim = Simulation(sim.config.replace(wall_time_limit=args.wall_time_limit),
-                                 sim.params)
+            session = _session_options(args)
+            if session:
+                # When to stop, not how the run goes: the new settings apply.
+                sim = Simulation(sim.config.replace(**session), sim.params)
             log.info("resuming %s with its stored configuration", ck)
             result = sim.run(progress=progress, checkpoint=ck, resume=True)
         else:
@@ -197,8 +219,7 @@ def _run(args: argparse.Namespace) -> int:
                 print(f"error: {ck} exists; use --resume to continue it or choose another --out",
                       file=sys.stderr)
                 return 2
-            cfg = SimulationConfig(wall_time_limit=args.wall_time_limit,
-                                   **_given_config_options(args))
+            cfg = SimulationConfig(**_session_options(args), **_given_config_options(args))
             params = _physical_params(args.shear_rate, args.radius)
             result = Simulation(cfg, params).run(progress=progress, checkpoint=ck)
     except KeyboardInterrupt:
@@ -221,11 +242,14 @@ def add_status_parser(sub) -> None:
     p.add_argument("runs", type=Path, nargs="+",
                    help="run directories (with checkpoint.hamc) or checkpoint files")
     p.add_argument("--window", type=float, default=None,
-                   help="strain window of the growth rate of <P> (default: 1/10 of the run)")
-    p.add_argument("--fraction", type=float, default=0.1,
-                   help="plateau: rate at or below this fraction of its peak (default 0.1)")
-    p.add_argument("--hold", type=float, default=0.0,
-                   help="plateau: strain the run must go on past the onset (default 0)")
+                   help="strain window of the growth rate of <P> (default: the run's "
+                        "plateau_window if it stops at the plateau, else 1/10 of the run)")
+    p.add_argument("--fraction", type=float, default=None,
+                   help="plateau: rate at or below this fraction of its peak (default: the "
+                        "run's plateau_fraction if it stops at the plateau, else 0.1)")
+    p.add_argument("--hold", type=float, default=None,
+                   help="plateau: strain the run must go on past the onset (default: the "
+                        "run's plateau_hold if it stops at the plateau, else 0)")
     p.set_defaults(func=cmd_status)
 
 
@@ -236,6 +260,7 @@ def _hours(seconds: float) -> str:
 def cmd_status(args: argparse.Namespace) -> int:
     import time
 
+    from heteroagg.analysis import plateau_onset
     from heteroagg.simulation import read_checkpoint
 
     rc = 0
@@ -249,7 +274,17 @@ def cmd_status(args: argparse.Namespace) -> int:
             continue
         c = result.config
         shear = result.params.get("shear_rate", float("nan"))
-        state = f"complete ({p['done']})" if p["done"] else "resumable"
+        stop = c.stop_at_plateau
+        window = args.window if args.window is not None else (
+            c.plateau_window if stop else None)
+        fraction = args.fraction if args.fraction is not None else (
+            c.plateau_fraction if stop else 0.1)
+        hold = args.hold if args.hold is not None else (c.plateau_hold if stop else 0.0)
+        at_plateau = (not p["done"] and stop and result.timeseries.height >= 3
+                      and plateau_onset(result.timeseries, c.plateau_fraction,
+                                        c.plateau_window, hold=c.plateau_hold) is not None)
+        state = (f"complete ({p['done']})" if p["done"]
+                 else "complete (plateau)" if at_plateau else "resumable")
         doublings = p["doublings"]
         print(f"{run}: x_A = {c.x_a:g}, N0 = {c.n_particles}, seed {c.seed}, "
               f"{c.encounter_model}, γ̇ = {shear:g} 1/s")
@@ -261,9 +296,9 @@ def cmd_status(args: argparse.Namespace) -> int:
         age = time.time() - ck.stat().st_mtime
         print(f"  engine wall time {_hours(float(result.events['wall_time'].sum()))}; "
               f"checkpoint written {_hours(age)} ago")
-        print(f"  {_growth_summary(result.timeseries, args.window, args.fraction, args.hold)}")
-        if not p["done"]:
-            print(f"  {_plateau_projection(result, args.window, args.fraction, args.hold)}")
+        print(f"  {_growth_summary(result.timeseries, window, fraction, hold)}")
+        if not (p["done"] or at_plateau):
+            print(f"  {_plateau_projection(result, window, fraction, hold)}")
     return rc
 
 

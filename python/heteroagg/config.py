@@ -158,6 +158,9 @@ class PhysicalParams:
 #: Encounter models known to the engine.
 ENCOUNTER_MODELS = ("sd-dem", "ballistic")
 
+#: Fields of :class:`SimulationConfig` for the plateau stop (evaluated in Python, not the engine).
+PLATEAU_FIELDS = ("stop_at_plateau", "plateau_fraction", "plateau_window", "plateau_hold")
+
 
 def _is_int(v: Any) -> bool:
     return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
@@ -215,6 +218,13 @@ class SimulationConfig:
     surface_orientations : random views per cluster of the dart method for φ_A (paper: 100).
     surface_darts : darts per view (paper: 10⁵). The dart streams of snapshot s derive from
         (seed, s) (:func:`snapshot_seed`), so results stay reproducible and resumable.
+    stop_at_plateau : end the run (``stop_reason == "plateau"``) at the first time-series
+        sample at which :func:`heteroagg.analysis.plateau_onset` with the three settings below
+        reports a plateau of ⟨P⟩, the size stabilisation of Fig. 5. The test runs after every
+        sample, so the end does not depend on chunking, checkpoints or resumes.
+    plateau_fraction : growth rate at or below this fraction of its peak, in (0, 1).
+    plateau_window : strain window γ̇t of the growth rate (> 0).
+    plateau_hold : strain γ̇t the run must go on past the onset (≥ 0).
     """
 
     x_a: float = 0.5
@@ -234,6 +244,10 @@ class SimulationConfig:
     contact_gap: float | None = None
     surface_orientations: int = 100
     surface_darts: int = 100_000
+    stop_at_plateau: bool = False
+    plateau_fraction: float = 0.1
+    plateau_window: float = 1e4
+    plateau_hold: float = 2e4
 
     def __post_init__(self) -> None:
         def real(name: str, lo: float | None = None, hi: float | None = None,
@@ -278,6 +292,12 @@ class SimulationConfig:
         integer("surface_darts", 1)
         if self.surface_darts >= 2**64:
             raise ValueError(f"surface_darts: must be < 2**64, got {self.surface_darts}")
+        if not isinstance(self.stop_at_plateau, bool):
+            raise ValueError(f"stop_at_plateau: must be True or False, got "
+                             f"{self.stop_at_plateau!r}")
+        real("plateau_fraction", 0.0, 1.0, hi_open=True)
+        real("plateau_window", 0.0)
+        real("plateau_hold", 0.0, lo_open=False)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict of the fields (JSON-serialisable)."""

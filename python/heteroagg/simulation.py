@@ -35,6 +35,7 @@ import polars as pl
 from heteroagg import _core
 from heteroagg.config import (
     ENCOUNTER_MODELS,
+    PLATEAU_FIELDS,
     PhysicalParams,
     SimulationConfig,
     _is_int,
@@ -114,7 +115,8 @@ def snapshot_seed(seed: int, snapshot: int) -> int:
 
 def _core_config(config: SimulationConfig, params_dict: dict[str, Any]) -> dict[str, Any]:
     d = config.to_dict()
-    d.pop("checkpoint_every")
+    for key in ("checkpoint_every",) + PLATEAU_FIELDS:  # Python-side only
+        d.pop(key)
     gap = d.pop("contact_gap")
     d["contact_gap"] = (_MODEL_CONTACT_GAP[config.encounter_model] if gap is None
                         else float(gap) / params_dict["radius"])
@@ -170,7 +172,8 @@ class SimulationResult:
     particles : coordinates of the snapshot clusters relative to their centre of mass (units of
         a): snapshot, id, index, type (0 = A, 1 = B), x, y, z.
     config, seed, params : the configuration, its seed and the physical parameters (dict, SI).
-    stop_reason : "strain_end", "max_encounters", "wall_time_limit" (incomplete) or None.
+    stop_reason : "strain_end", "max_encounters", "plateau" (``stop_at_plateau``),
+        "wall_time_limit" (incomplete) or None.
     """
 
     timeseries: pl.DataFrame
@@ -195,8 +198,9 @@ class SimulationResult:
 
     @property
     def complete(self) -> bool:
-        """True if the realization reached its end (strain_end or max_encounters)."""
-        return self.stop_reason in ("strain_end", "max_encounters")
+        """True if the realization reached its end (strain_end, max_encounters or, with
+        ``stop_at_plateau``, the plateau)."""
+        return self.stop_reason in ("strain_end", "max_encounters", "plateau")
 
     def write_parquet(self, directory: str | os.PathLike[str]) -> Path:
         """Write one parquet file per table into ``directory`` (created if needed), each
@@ -279,7 +283,9 @@ class Simulation:
 
         On KeyboardInterrupt a checkpoint is written (if a path is given) and the exception is
         re-raised. If ``wall_time_limit`` is reached the partial result is returned with
-        ``stop_reason == "wall_time_limit"`` after writing the checkpoint.
+        ``stop_reason == "wall_time_limit"`` after writing the checkpoint. With
+        ``stop_at_plateau`` the engine is advanced at most to the next time-series sample per
+        call, and the plateau test runs on every new sample.
         """
         ck = Path(checkpoint) if checkpoint is not None else None
         if ck is not None:
@@ -297,10 +303,19 @@ class Simulation:
         last_ck = time.monotonic()
         t_start = time.monotonic()
         p0 = engine.progress()
+        plateau = _PlateauStop(self.config) if self.config.stop_at_plateau else None
         status = "paused"
+        if p0["done"] is None and plateau is not None and plateau.reached(engine):
+            status = "plateau"
         try:
             while status == "paused":
-                status = engine.advance(self.chunk_events, self.chunk_seconds)
+                events = self.chunk_events
+                if plateau is not None:  # stop exactly at the next sample
+                    every = self.config.sample_every
+                    events = min(events, every - engine.progress()["encounters"] % every)
+                status = engine.advance(events, self.chunk_seconds)
+                if status == "paused" and plateau is not None and plateau.reached(engine):
+                    status = "plateau"
                 p = engine.progress()
                 if bar is not None:
                     rate = (p["encounters"] - p0["encounters"]) / max(
@@ -339,6 +354,34 @@ class Simulation:
         return _result_from_tables(engine.tables(), self.config, self._params_dict, status)
 
 
+class _PlateauStop:
+    """The plateau test of ``stop_at_plateau`` on the engine's time series, run once per new
+    sample."""
+
+    def __init__(self, config: SimulationConfig) -> None:
+        self.config = config
+        self.samples = -1
+
+    def reached(self, engine: Any) -> bool:
+        from heteroagg.analysis import plateau_onset
+
+        ts = engine.timeseries()
+        n = len(ts["strain"])
+        if n == self.samples:
+            return False
+        self.samples = n
+        if n < 3:
+            return False
+        c = self.config
+        onset = plateau_onset(ts, c.plateau_fraction, c.plateau_window, hold=c.plateau_hold)
+        if onset is None:
+            return False
+        log.info("plateau of <P> from γ̇t = %.6g (rate ≤ %g of its peak over windows of %g, "
+                 "held %g); stopping at γ̇t = %.6g", onset, c.plateau_fraction,
+                 c.plateau_window, c.plateau_hold, float(ts["strain"][-1]))
+        return True
+
+
 def run_realizations(config: SimulationConfig, seeds: Any, params: Any = None,
                      threads: int | None = None) -> list[SimulationResult]:
     """Run one independent realization per seed in parallel (Rust rayon pool of ``threads``
@@ -352,6 +395,9 @@ def run_realizations(config: SimulationConfig, seeds: Any, params: Any = None,
         raise ValueError("seeds: must be a non-empty sequence of integers in [0, 2**64)")
     if threads is not None and (not _is_int(threads) or threads < 1):
         raise ValueError(f"threads: must be None or an integer ≥ 1, got {threads!r}")
+    if config.stop_at_plateau:
+        raise ValueError("stop_at_plateau: not available in run_realizations, whose runs stay "
+                         "in Rust; use Simulation(config).run() per seed or heteroagg.sweep")
     params = _default_params() if params is None else params
     params_dict = _params_to_dict(params)
     core = _core_config(config, params_dict)

@@ -40,7 +40,7 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
-from heteroagg.config import PhysicalParams
+from heteroagg.config import PLATEAU_FIELDS, PhysicalParams
 
 #: The result tables written per run.
 TABLES: tuple[str, ...] = ("timeseries", "events", "clusters", "particles")
@@ -76,6 +76,11 @@ def _canonical_json(obj: Any) -> str:
 
 def _identity_dicts(config, params: PhysicalParams) -> dict[str, Any]:
     cfg = {k: v for k, v in config.to_dict().items() if k not in _OPERATIONAL_FIELDS}
+    if not cfg.get("stop_at_plateau", False):
+        # The plateau settings change a run only when its stop is on; without it the identity
+        # is what it was before these fields existed.
+        for k in PLATEAU_FIELDS:
+            cfg.pop(k, None)
     return {"config": cfg, "params": params.to_dict()}
 
 
@@ -83,8 +88,9 @@ def run_id(config, params: PhysicalParams | None = None) -> str:
     """Stable identifier of a run: the first 16 hex digits of the SHA-256 of the canonical JSON
     of its configuration and physical parameters (SI).
 
-    Fields that do not change the result (``wall_time_limit``, ``checkpoint_every``) are left
-    out, so a run keeps its identity when only those change.
+    Fields that do not change the result (``wall_time_limit``, ``checkpoint_every``, and the
+    plateau settings while ``stop_at_plateau`` is off) are left out, so a run keeps its
+    identity when only those change.
     """
     params = PhysicalParams() if params is None else params
     text = _canonical_json(_identity_dicts(config, params))

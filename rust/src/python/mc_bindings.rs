@@ -236,6 +236,12 @@ impl PyMcEngine {
         tables_to_dict(py, self.inner.tables())
     }
 
+    /// The time-series table alone, {col: ndarray} (what the plateau test of each sample
+    /// reads, without copying the other tables).
+    fn timeseries<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        columns_to_dict(py, self.inner.tables().timeseries.columns())
+    }
+
     /// The configuration as a dict.
     fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         config_to_dict(py, self.inner.config())
