@@ -74,6 +74,8 @@ def test_resume_stops_at_the_same_sample(tmp_path, stopped):
     again = ha.Simulation.resume(ck)
     assert again.stop_reason == "plateau"
     same_run(again, stopped)
+    stored, progress = ha.read_checkpoint(ck)
+    assert stored.stop_reason == "plateau" and stored.complete and progress["done"] is None
     on = ha.Simulation(BASE).run(checkpoint=ck, resume=True)
     assert on.stop_reason == "strain_end"
     same_run(on, ha.Simulation(BASE).run())

@@ -260,7 +260,6 @@ def _hours(seconds: float) -> str:
 def cmd_status(args: argparse.Namespace) -> int:
     import time
 
-    from heteroagg.analysis import plateau_onset
     from heteroagg.simulation import read_checkpoint
 
     rc = 0
@@ -280,9 +279,7 @@ def cmd_status(args: argparse.Namespace) -> int:
         fraction = args.fraction if args.fraction is not None else (
             c.plateau_fraction if stop else 0.1)
         hold = args.hold if args.hold is not None else (c.plateau_hold if stop else 0.0)
-        at_plateau = (not p["done"] and stop and result.timeseries.height >= 3
-                      and plateau_onset(result.timeseries, c.plateau_fraction,
-                                        c.plateau_window, hold=c.plateau_hold) is not None)
+        at_plateau = result.stop_reason == "plateau"
         state = (f"complete ({p['done']})" if p["done"]
                  else "complete (plateau)" if at_plateau else "resumable")
         doublings = p["doublings"]

@@ -346,6 +346,8 @@ class Simulation:
         finally:
             if bar is not None:
                 bar.close()
+        if status == "plateau":
+            plateau.announce()
         if ck is not None:
             engine.save_checkpoint(os.fspath(ck))
         p = engine.progress()
@@ -361,6 +363,8 @@ class _PlateauStop:
     def __init__(self, config: SimulationConfig) -> None:
         self.config = config
         self.samples = -1
+        self.onset: float | None = None
+        self.strain = 0.0
 
     def reached(self, engine: Any) -> bool:
         from heteroagg.analysis import plateau_onset
@@ -373,13 +377,15 @@ class _PlateauStop:
         if n < 3:
             return False
         c = self.config
-        onset = plateau_onset(ts, c.plateau_fraction, c.plateau_window, hold=c.plateau_hold)
-        if onset is None:
-            return False
+        self.onset = plateau_onset(ts, c.plateau_fraction, c.plateau_window, hold=c.plateau_hold)
+        self.strain = float(ts["strain"][-1])
+        return self.onset is not None
+
+    def announce(self) -> None:
+        c = self.config
         log.info("plateau of <P> from γ̇t = %.6g (rate ≤ %g of its peak over windows of %g, "
-                 "held %g); stopping at γ̇t = %.6g", onset, c.plateau_fraction,
-                 c.plateau_window, c.plateau_hold, float(ts["strain"][-1]))
-        return True
+                 "held %g); stopping at γ̇t = %.6g", self.onset, c.plateau_fraction,
+                 c.plateau_window, c.plateau_hold, self.strain)
 
 
 def run_realizations(config: SimulationConfig, seeds: Any, params: Any = None,
@@ -408,7 +414,8 @@ def run_realizations(config: SimulationConfig, seeds: Any, params: Any = None,
 
 def read_checkpoint(checkpoint: str | os.PathLike[str]) -> tuple[SimulationResult, dict]:
     """The state stored in a checkpoint, without running anything: the result so far (its
-    ``stop_reason`` is the reason of a completed run, else ``"checkpoint"``) and the engine's
+    ``stop_reason`` is the reason of a completed run, ``"plateau"`` for a run with
+    ``stop_at_plateau`` whose time series passes the test, else ``"checkpoint"``) and the engine's
     progress counters (encounters, strain, mean_size, n_aggregates, largest, aggregation_events,
     doublings, done; exact, where the time series holds samples only). Raises ValueError for a
     missing, corrupt or foreign file."""
@@ -418,6 +425,9 @@ def read_checkpoint(checkpoint: str | os.PathLike[str]) -> tuple[SimulationResul
     sim = Simulation.from_checkpoint(path)
     engine = _core.McEngine.load(os.fspath(path), sim._core_config)
     progress = dict(engine.progress())
+    reason = progress["done"]
+    if reason is None and sim.config.stop_at_plateau and _PlateauStop(sim.config).reached(engine):
+        reason = "plateau"
     result = _result_from_tables(engine.tables(), sim.config, sim._params_dict,
-                                 progress["done"] or "checkpoint")
+                                 reason or "checkpoint")
     return result, progress
