@@ -57,3 +57,22 @@ def test_cli_sweep_paper(tmp_path, capsys):
     assert "--seeds" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["sweep", "paper", "--model", "ballistic"])  # --out is required
+
+
+def test_cli_sweep_paper_until_plateau(tmp_path, capsys):
+    """`--until-plateau` gives every run SimulationConfig.stop_at_plateau (its default
+    settings); the sweep's runs are then those of paper_sweep(stop_at_plateau=True)."""
+    from heteroagg.sweep import manifest_path
+
+    out = tmp_path / "paper"
+    argv = ["sweep", "paper", "--out", str(out), "--model", "ballistic", "--n-particles", "20",
+            "--strain-end", "2e3", "--seeds", "1", "--workers", "2", "--no-progress",
+            "--until-plateau"]
+    assert main(argv) == 0
+    assert "6/6 runs finished" in capsys.readouterr().out
+    runs = paper_sweep(strain_end=2e3, n_particles=20, encounter_model="ballistic", seeds=[1],
+                       stop_at_plateau=True)
+    assert all(c.stop_at_plateau and c.plateau_hold == 2e4 for c, _ in runs)
+    for c, p in runs:
+        assert manifest_path(out, run_id(c, p)).is_file()
+        assert run_id(c, p) != run_id(c.replace(stop_at_plateau=False), p)

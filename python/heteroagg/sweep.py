@@ -623,6 +623,9 @@ def add_sweep_parser(subparsers) -> None:
     q.add_argument("--n-particles", type=int, default=200, help="initial primaries N0")
     q.add_argument("--seeds", type=int, default=len(PAPER_SEEDS), help="realizations per case")
     q.add_argument("--workers", type=int, default=None, help="local pool size (default: cores)")
+    q.add_argument("--until-plateau", action="store_true",
+                   help="stop each run once <P> levels off (SimulationConfig.stop_at_plateau, "
+                        "its default settings); runs that keep growing end at --strain-end")
     q.add_argument("--no-progress", action="store_true", help="no progress bar")
     q.set_defaults(func=_run_sweep_paper)
 
@@ -646,6 +649,7 @@ def _sweep_paper(args) -> int:
         n_particles=args.n_particles,
         encounter_model=args.model,
         seeds=range(1, args.seeds + 1),
+        **({"stop_at_plateau": True} if args.until_plateau else {}),
     )
     client = None
     executor = None
