@@ -221,7 +221,10 @@ class SimulationConfig:
     stop_at_plateau : end the run (``stop_reason == "plateau"``) at the first time-series
         sample at which :func:`heteroagg.analysis.plateau_onset` with the three settings below
         reports a plateau of ⟨P⟩, the size stabilisation of Fig. 5. The test runs after every
-        sample, so the end does not depend on chunking, checkpoints or resumes.
+        sample, so the end does not depend on chunking, checkpoints or resumes. It costs an
+        engine call and a test per sample, ≈ 0.3 ms at a few hundred samples (a ballistic
+        N0 = 400 run sampled every 5 encounters: 1.2·10⁴ instead of 6·10⁴ encounters/s), nothing
+        next to SD-DEM encounters.
     plateau_fraction : growth rate at or below this fraction of its peak, in (0, 1).
     plateau_window : strain window γ̇t of the growth rate (> 0).
     plateau_hold : strain γ̇t the run must go on past the onset (≥ 0).

@@ -321,8 +321,9 @@ class Simulation:
                     rate = (p["encounters"] - p0["encounters"]) / max(
                         time.monotonic() - t_start, 1e-9)
                     bar.n = min(p["strain"], self.config.strain_end)
+                    growth = plateau.describe() if plateau is not None else ""
                     bar.set_postfix_str(f"enc={p['encounters']} ⟨P⟩={p['mean_size']:.3g} "
-                                        f"{rate:.3g} enc/s", refresh=False)
+                                        f"{rate:.3g} enc/s{growth}", refresh=False)
                     bar.refresh()
                 if callback is not None:
                     callback(p)
@@ -331,10 +332,11 @@ class Simulation:
                     last_ck = time.monotonic()
                     # Without a bar (batch jobs, logs) the checkpoints are the progress report.
                     log.log(logging.DEBUG if bar is not None else logging.INFO,
-                            "encounter %d, γ̇t = %.6g, <P> = %.4g, %.3g enc/s; checkpoint %s",
+                            "encounter %d, γ̇t = %.6g, <P> = %.4g, %.3g enc/s%s; checkpoint %s",
                             p["encounters"], p["strain"], p["mean_size"],
                             (p["encounters"] - p0["encounters"])
-                            / max(time.monotonic() - t_start, 1e-9), ck)
+                            / max(time.monotonic() - t_start, 1e-9),
+                            plateau.describe() if plateau is not None else "", ck)
         except KeyboardInterrupt:
             if ck is not None:
                 engine.save_checkpoint(os.fspath(ck))
@@ -365,9 +367,10 @@ class _PlateauStop:
         self.samples = -1
         self.onset: float | None = None
         self.strain = 0.0
+        self.relative: float | None = None
 
     def reached(self, engine: Any) -> bool:
-        from heteroagg.analysis import plateau_onset
+        from heteroagg.analysis import plateau_onset, relative_growth_rate
 
         ts = engine.timeseries()
         n = len(ts["strain"])
@@ -379,7 +382,13 @@ class _PlateauStop:
         c = self.config
         self.onset = plateau_onset(ts, c.plateau_fraction, c.plateau_window, hold=c.plateau_hold)
         self.strain = float(ts["strain"][-1])
+        rel = relative_growth_rate(ts, c.plateau_window)[1]
+        self.relative = float(rel[-1]) if rel.size else None
         return self.onset is not None
+
+    def describe(self) -> str:
+        """Progress text: the last full window's growth rate relative to its peak."""
+        return "" if self.relative is None else f" growth {self.relative:.2f}×peak"
 
     def announce(self) -> None:
         c = self.config
