@@ -23,16 +23,19 @@ reduced sizes the fraction is 0.074 (501 encounters) at 0.5 against 0.057 (246) 
 1σ, because the early cluster encounters are nearly all dimer–monomer at both compositions.
 Fig. 9 criterion (full size only; the reduced clusters are too small): the minority particles
 of the 0.85 clusters have more contacts (n_c) than those of 0.5 clusters of the same size, by
-more than 3 standard errors in every class P = 3–4, 5–8, 9–16 with 5 clusters at both. Checked
-on seeds 1 and 2 (γ̇t = 2·10⁴, snapshots every 100 encounters, each cluster counted once):
-1.51 (131 clusters) against 2.16 (84) at P = 3–4, 2.24 (76) against 3.53 (41) at 5–8, 3.20 (32)
-against 4.82 (8) at 9–16; 8.9, 8.7 and 7.3 standard errors.
-Shielding seen on the clusters (full size only; at N0 = 50 the 0.85 runs have 8 clusters of
-P ≥ 3): the probe-accessible surface of the clusters of P ≥ 3 is richer in A than the clusters
-themselves, φ_A,acc − n_A/P, at 0.85 and not at 0.5, by more than 3 standard errors. Checked on
-the same runs: −0.003 (244 clusters) at 0.5 against +0.093 (136) at 0.85, 14 standard errors.
-The per-encounter criterion below compares the same two compositions through the aggregated
-fraction of cluster encounters, which is not yet different at γ̇t = 2·10⁴.
+more than 3 standard errors in every class P = 3–4, 5–8, 9–16 with 5 clusters at both.
+Fig. 10 criterion: the three-particle angle of the clusters of P ≥ 9 is larger at 0.85 by more
+than 3 standard errors. Shielding seen on the clusters (full size only; at N0 = 50 the 0.85
+runs have 8 clusters of P ≥ 3): the probe-accessible surface of the clusters of P ≥ 3 is richer
+in A than the clusters themselves, φ_A,acc − n_A/P, at 0.85 and not at 0.5, by more than 3
+standard errors. Each cluster is counted once, at its last snapshot. Checked on runs of the
+fixture's seeds and configuration through `heteroagg run`, except sample_every (10) and the dart
+settings (20 × 4000), which do not change a trajectory:
+n_c 1.52 (379 clusters) against 2.20 (199) at P = 3–4, 2.24 (220) against 3.41 (93) at 5–8,
+3.12 (97) against 4.57 (29) at 9–16, i.e. 15, 12 and 12 standard errors; θ 92.6° (112) against
+98.2° (34), 5.4 standard errors (2.5 with two seeds only); surface excess −0.008 (711) against
++0.095 (326), 26 standard errors. The per-encounter shielding criterion fails on the same runs
+(0.0512 against 0.0442), as it must for the strict expected failure.
 """
 
 import math
@@ -75,6 +78,17 @@ def surface_excess(results, p_min=3):
     return np.array(out, dtype=float)
 
 
+def angles_of_large_clusters(results, p_min=9):
+    """θ_ABA means (degrees) of the clusters of P ≥ p_min, each cluster counted once at its
+    last snapshot (clusters without an ABA triple left out)."""
+    out = []
+    for r in results:
+        last = r.clusters.sort("snapshot").group_by("id").last()
+        last = last.filter((last["size"] >= p_min) & (last["n_theta"] > 0))
+        out.extend(last["theta_mean"].to_list())
+    return np.array(out, dtype=float)
+
+
 def summary(results):
     p_final = np.array([r.timeseries["mean_size"][-1] for r in results])
     n_cl = n_cl_agg = 0
@@ -87,7 +101,8 @@ def summary(results):
             "n_cluster_encounters": n_cl,
             "cluster_agg_fraction": n_cl_agg / n_cl if n_cl else math.nan,
             "n_c_by_size": coordination_by_size(results),
-            "surface_excess": surface_excess(results)}
+            "surface_excess": surface_excess(results),
+            "theta_large": angles_of_large_clusters(results)}
 
 
 def check_contrast(s05, s85):
@@ -129,6 +144,16 @@ def check_surface_enrichment(s05, s85):
     assert b.mean() - a.mean() > 3 * se, (a.mean(), b.mean(), se)
 
 
+def check_angle(s05, s85):
+    """Paper Fig. 10: the three-particle angle of the clusters of P ≥ 9 is larger at 0.85 than
+    at 0.5 by more than 3 standard errors (at least 10 clusters each). Smaller clusters are left
+    out: there the angle is set by the few geometries a small cluster can take."""
+    a, b = s05["theta_large"], s85["theta_large"]
+    assert a.size >= 10 and b.size >= 10, (a.size, b.size)
+    se = math.sqrt(a.var(ddof=1) / a.size + b.var(ddof=1) / b.size)
+    assert b.mean() - a.mean() > 3 * se, (a.mean(), b.mean(), se)
+
+
 def test_sd_dem_contrast_reduced():
     check_contrast(summary(runs(0.5, 50, 8000.0, [1, 2, 3, 4])),
                    summary(runs(0.85, 50, 8000.0, [1, 2, 3, 4, 5, 6])))
@@ -143,7 +168,8 @@ def full_size():
         nc = {f"{lo}-{hi}": (v.size, round(float(v.mean()), 3)) if v.size else (0, None)
               for (lo, hi), v in s["n_c_by_size"].items()}
         ex = s["surface_excess"]
-        scalars = {k: v for k, v in s.items() if k not in ("n_c_by_size", "surface_excess")}
+        scalars = {k: v for k, v in s.items()
+                   if k not in ("n_c_by_size", "surface_excess", "theta_large")}
         print(f"\nx_A = {x_a}: {scalars}, n_c by P class (clusters, mean): {nc}, "
               f"surface excess of A ({ex.size} clusters): {ex.mean():.4f}")
     return s05, s85
@@ -162,6 +188,11 @@ def test_sd_dem_coordination_full_size(full_size):
 @pytest.mark.slow
 def test_sd_dem_surface_enrichment_full_size(full_size):
     check_surface_enrichment(*full_size)
+
+
+@pytest.mark.slow
+def test_sd_dem_three_particle_angle_full_size(full_size):
+    check_angle(*full_size)
 
 
 @pytest.mark.slow
