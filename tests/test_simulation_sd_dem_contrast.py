@@ -55,12 +55,16 @@ def runs(x_a, n_particles, strain_end, seeds):
 P_CLASSES = ((3, 4), (5, 8), (9, 16))
 
 
+def last_appearances(results):
+    """Per realization, its snapshot clusters with each id once, at its last snapshot."""
+    return [r.clusters.sort("snapshot").group_by("id").last() for r in results]
+
+
 def coordination_by_size(results):
     """Per P class: the n_c_minority (contacts per B) of every cluster of the snapshots,
     each cluster (realization, id) counted once, at its last snapshot."""
     per_class = {c: [] for c in P_CLASSES}
-    for r in results:
-        last = r.clusters.sort("snapshot").group_by("id").last()
+    for last in last_appearances(results):
         for lo, hi in P_CLASSES:
             sel = last.filter((last["size"] >= lo) & (last["size"] <= hi))
             per_class[(lo, hi)].extend(sel["n_c_minority"].to_list())
@@ -71,8 +75,7 @@ def surface_excess(results, p_min=3):
     """Per cluster of P ≥ p_min (each counted once, at its last snapshot): the A fraction of its
     probe-accessible surface minus the A fraction of its particles, φ_A,acc − n_A/P."""
     out = []
-    for r in results:
-        last = r.clusters.sort("snapshot").group_by("id").last()
+    for last in last_appearances(results):
         last = last.filter(last["size"] >= p_min)
         out.extend((last["phi_a_accessible"] - last["n_a"] / last["size"]).to_list())
     return np.array(out, dtype=float)
@@ -82,8 +85,7 @@ def angles_of_large_clusters(results, p_min=9):
     """θ_ABA means (degrees) of the clusters of P ≥ p_min, each cluster counted once at its
     last snapshot (clusters without an ABA triple left out)."""
     out = []
-    for r in results:
-        last = r.clusters.sort("snapshot").group_by("id").last()
+    for last in last_appearances(results):
         last = last.filter((last["size"] >= p_min) & (last["n_theta"] > 0))
         out.extend(last["theta_mean"].to_list())
     return np.array(out, dtype=float)

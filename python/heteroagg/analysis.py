@@ -504,6 +504,32 @@ def default_window(strain) -> float:
     return float(s[-1] - s[0]) / 10.0
 
 
+def _series(timeseries, column: str) -> tuple[np.ndarray, np.ndarray]:
+    """The strain and ``column`` arrays of a timeseries, validated."""
+    s = np.asarray(timeseries["strain"], dtype=float)
+    p = np.asarray(timeseries[column], dtype=float)
+    if s.ndim != 1 or s.shape != p.shape or s.size < 3:
+        raise ValueError("timeseries: needs at least 3 samples of strain and " + column)
+    if np.any(np.diff(s) < 0) or not np.all(np.isfinite(s)) or not np.all(np.isfinite(p)):
+        raise ValueError("timeseries: strain must be finite and non-decreasing, values finite")
+    return s, p
+
+
+def _window(window: float | None, s: np.ndarray) -> float:
+    """The growth-rate window: ``window``, or :func:`default_window` of the strains."""
+    w = default_window(s) if window is None else float(window)
+    if not (w > 0 and np.isfinite(w)):
+        raise ValueError(f"window: must be finite and > 0, got {window!r}")
+    return w
+
+
+def _plateau_args(fraction: float, hold: float) -> float:
+    """Validate the plateau test's ``fraction``; return ``hold`` as a float."""
+    if not (0.0 < fraction < 1.0):
+        raise ValueError(f"fraction: must be in (0, 1), got {fraction!r}")
+    return _real("hold", hold, 0.0, lo_open=False)
+
+
 def growth_rate(timeseries, window: float | None = None, column: str = "mean_size"):
     """Running growth rate d⟨P⟩/d(γ̇t) of a timeseries (Fig. 5): least-squares slope of
     ``column`` against ``strain`` over the samples in [s − window/2, s + window/2] around each
@@ -511,15 +537,8 @@ def growth_rate(timeseries, window: float | None = None, column: str = "mean_siz
 
     Returns ``(strain, slope)`` arrays; samples whose window holds fewer than 3 points get NaN.
     """
-    s = np.asarray(timeseries["strain"], dtype=float)
-    p = np.asarray(timeseries[column], dtype=float)
-    if s.ndim != 1 or s.shape != p.shape or s.size < 3:
-        raise ValueError("timeseries: needs at least 3 samples of strain and " + column)
-    if np.any(np.diff(s) < 0) or not np.all(np.isfinite(s)) or not np.all(np.isfinite(p)):
-        raise ValueError("timeseries: strain must be finite and non-decreasing, values finite")
-    w = default_window(s) if window is None else float(window)
-    if not (w > 0 and np.isfinite(w)):
-        raise ValueError(f"window: must be finite and > 0, got {window!r}")
+    s, p = _series(timeseries, column)
+    w = _window(window, s)
     lo = np.searchsorted(s, s - w / 2, side="left")
     hi = np.searchsorted(s, s + w / 2, side="right")
     c = lambda v: np.concatenate(([0.0], np.cumsum(v)))  # noqa: E731
@@ -541,7 +560,7 @@ def relative_growth_rate(timeseries, window: float | None = None,
     Empty arrays if no full window exists or ⟨P⟩ never grows. The last value says how close
     a run is to its plateau."""
     s, slope = growth_rate(timeseries, window, column)
-    w = default_window(s) if window is None else float(window)
+    w = _window(window, s)
     inside = (s - w / 2 >= s[0]) & (s + w / 2 <= s[-1]) & np.isfinite(slope)
     if not np.any(inside) or float(np.max(slope[inside])) <= 0:
         return np.array([]), np.array([])
@@ -561,17 +580,22 @@ def plateau_onset(timeseries, fraction: float = 0.1, window: float | None = None
     For ⟨P⟩ = 1 + A(1 − e^(−s/τ)) the onset is τ ln(1/fraction) + window/2: the peak rate is
     that of the first full window, centred at window/2 (tested).
     """
-    if not (0.0 < fraction < 1.0):
-        raise ValueError(f"fraction: must be in (0, 1), got {fraction!r}")
-    hold = _real("hold", hold, 0.0, lo_open=False)
+    hold = _plateau_args(fraction, hold)
     si, rel = relative_growth_rate(timeseries, window, column)
+    end = float(np.asarray(timeseries["strain"], dtype=float)[-1])
+    return _onset(si, rel, fraction, end, hold)
+
+
+def _onset(si: np.ndarray, rel: np.ndarray, fraction: float, end: float,
+           hold: float) -> float | None:
+    """:func:`plateau_onset` from the output of :func:`relative_growth_rate` and the run's last
+    strain ``end``."""
     if si.size == 0:
         return None
     last = int(np.nonzero(rel > fraction)[0][-1])  # the peak itself is above
     if last == si.size - 1:
         return None
     onset = float(si[last + 1])
-    end = float(np.asarray(timeseries["strain"], dtype=float)[-1])
     return onset if end - onset >= hold else None
 
 
@@ -599,16 +623,9 @@ def earliest_plateau(timeseries, fraction: float = 0.1, window: float | None = N
     delay the real one. ``window`` defaults to that of the run itself (:func:`default_window`
     of its strains). None if ``column`` never grows.
     """
-    if not (0.0 < fraction < 1.0):
-        raise ValueError(f"fraction: must be in (0, 1), got {fraction!r}")
-    hold = _real("hold", hold, 0.0, lo_open=False)
-    s = np.asarray(timeseries["strain"], dtype=float)
-    p = np.asarray(timeseries[column], dtype=float)
-    if s.ndim != 1 or s.shape != p.shape or s.size < 3:
-        raise ValueError("timeseries: needs at least 3 samples of strain and " + column)
-    w = default_window(s) if window is None else float(window)
-    if not (w > 0 and np.isfinite(w)):
-        raise ValueError(f"window: must be finite and > 0, got {window!r}")
+    hold = _plateau_args(fraction, hold)
+    s, p = _series(timeseries, column)
+    w = _window(window, s)
     ds = float(np.median(np.diff(s[-51:])))
     if not ds > 0:
         ds = w / 100.0

@@ -370,7 +370,7 @@ class _PlateauStop:
         self.relative: float | None = None
 
     def reached(self, engine: Any) -> bool:
-        from heteroagg.analysis import plateau_onset, relative_growth_rate
+        from heteroagg.analysis import _onset, relative_growth_rate
 
         ts = engine.timeseries()
         n = len(ts["strain"])
@@ -380,9 +380,10 @@ class _PlateauStop:
         if n < 3:
             return False
         c = self.config
-        self.onset = plateau_onset(ts, c.plateau_fraction, c.plateau_window, hold=c.plateau_hold)
+        # one growth-rate pass serves the test (plateau_onset) and the progress text
+        si, rel = relative_growth_rate(ts, c.plateau_window)
         self.strain = float(ts["strain"][-1])
-        rel = relative_growth_rate(ts, c.plateau_window)[1]
+        self.onset = _onset(si, rel, c.plateau_fraction, self.strain, c.plateau_hold)
         self.relative = float(rel[-1]) if rel.size else None
         return self.onset is not None
 
