@@ -28,7 +28,9 @@ from heteroagg.config import _real
 __all__ = [
     "ClusterStructure",
     "PlateauProjection",
+    "EngineCost",
     "earliest_plateau",
+    "engine_cost",
     "growth_rate",
     "plateau_onset",
     "SurfaceCounts",
@@ -637,3 +639,59 @@ def earliest_plateau(timeseries, fraction: float = 0.1, window: float | None = N
     if onset is None:
         return None
     return PlateauProjection(onset, onset + hold)
+
+
+class EngineCost(NamedTuple):
+    """Result of :func:`engine_cost`."""
+
+    seconds_per_strain: float
+    """Engine wall time (the summed encounter wall times, s) per unit of strain γ̇t."""
+    since: float
+    """Strain γ̇t from which it is measured (to the last encounter)."""
+    encounters: int
+    """Encounters in that span."""
+    basis: str
+    """``"population"``: since the population last changed (its last aggregation or volume
+    doubling); ``"window"``: over the last ``window`` of strain."""
+
+
+def engine_cost(events, timeseries=None, window: float | None = None,
+                min_encounters: int = 30) -> EngineCost:
+    """Engine seconds per unit strain a run is spending now, to estimate the time it still needs.
+
+    The cost of a Monte Carlo run per unit strain is set by its population: the encounter
+    frequencies (eq 1) and the SD-DEM cost of each pair, which grows steeply with the sphere
+    count. It changes only when the population does: at an aggregation event or a volume
+    doubling (the doubled population meets twice as often per unit strain). So the estimate is
+    Σ wall_time / Δ(γ̇t) over the encounters since the last such change, up to the last
+    encounter, when there are at least ``min_encounters`` of them (basis ``"population"``: a
+    ratio estimator of the cost rate the run keeps until it next aggregates). With fewer, the
+    encounters of the last ``window`` of strain are used (basis ``"window"``; default a tenth
+    of the run, :func:`default_window`).
+
+    ``events``: the events table (strain, outcome, wall_time); ``timeseries`` (optional): the
+    time series, whose ``volume`` column marks the doublings (a doubling between two samples is
+    dated at the later one). Raises ``ValueError`` if there are no events.
+    """
+    min_encounters = _count(min_encounters, "min_encounters")
+    s = np.asarray(events["strain"], dtype=float)
+    wall = np.asarray(events["wall_time"], dtype=float)
+    if s.size == 0:
+        raise ValueError("events: no encounters")
+    end = float(s[-1])
+    agg = np.asarray(events["outcome"]) == "aggregated"
+    change = float(s[np.nonzero(agg)[0][-1]]) if np.any(agg) else float(s[0])
+    if timeseries is not None and timeseries["volume"].len() > 1:
+        vol = np.asarray(timeseries["volume"], dtype=float)
+        moved = np.nonzero(vol[1:] != vol[:-1])[0]
+        if moved.size:
+            change = max(change, float(np.asarray(timeseries["strain"])[moved[-1] + 1]))
+    after = s > change
+    if int(after.sum()) >= min_encounters and end > change:
+        return EngineCost(float(wall[after].sum()) / (end - change), change,
+                          int(after.sum()), "population")
+    st = s if timeseries is None else np.asarray(timeseries["strain"], dtype=float)
+    span = min(_window(window, st), end - float(st[0]))
+    recent = s > end - span
+    cost = float(wall[recent].sum()) / span if span > 0 else float("nan")
+    return EngineCost(cost, end - span, int(recent.sum()), "window")

@@ -301,9 +301,10 @@ def cmd_status(args: argparse.Namespace) -> int:
 
 def _plateau_projection(result, window: float | None, fraction: float, hold: float) -> str:
     """One line on :func:`heteroagg.analysis.earliest_plateau`: the soonest the plateau test
-    could pass, and what getting there costs at the engine time per unit strain of the last
-    window (the summed encounter wall times)."""
-    from heteroagg.analysis import default_window, earliest_plateau
+    could pass, and what getting there costs at the engine time per unit strain the run is
+    spending now (:func:`heteroagg.analysis.engine_cost`: since its population last changed,
+    or over the last window)."""
+    from heteroagg.analysis import earliest_plateau, engine_cost
 
     ts, ev = result.timeseries, result.events
     if ts.height < 3 or ev.height == 0:
@@ -312,17 +313,17 @@ def _plateau_projection(result, window: float | None, fraction: float, hold: flo
     if proj is None:
         return "plateau projection: <P> has not grown"
     end = float(ev["strain"][-1])  # the last encounter (the last sample may be earlier)
-    w = default_window(ts["strain"]) if window is None else float(window)
-    span = min(w, end - float(ts["strain"][0]))
-    recent = ev.filter(ev["strain"] > end - span)
-    cost = float(recent["wall_time"].sum()) / span if span > 0 else float("nan")
     line = (f"if it aggregates no more: plateau onset γ̇t = {proj.onset:.4g}, reported from "
             f"γ̇t = {proj.reported_at:.4g}")
     more = proj.reported_at - end
     if more <= 0:
         return line + " (reached)"
-    return (line + f" ({more:.3g} more strain, {_hours(more * cost)} at the {cost:.3g} s per "
-            f"unit strain of the last {span:.3g})")
+    cost = engine_cost(ev, ts, window)
+    basis = (f"since the population last changed at γ̇t = {cost.since:.4g}, "
+             f"{cost.encounters} encounters" if cost.basis == "population"
+             else f"of the last {end - cost.since:.3g}")
+    return (line + f" ({more:.3g} more strain, {_hours(more * cost.seconds_per_strain)} at "
+            f"the {cost.seconds_per_strain:.3g} s per unit strain {basis})")
 
 
 def _growth_summary(ts, window: float | None, fraction: float, hold: float) -> str:
