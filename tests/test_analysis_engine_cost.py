@@ -57,6 +57,8 @@ def test_a_volume_doubling_changes_the_population():
     c = engine_cost(ev, ts, window=10.0)
     assert c.basis == "population" and c.since == 110.0 and c.encounters == 30
     assert c.seconds_per_strain == pytest.approx(3.0, rel=1e-15)
+    # a plain mapping of arrays serves as well as a DataFrame
+    assert engine_cost(ev, {k: ts[k].to_numpy() for k in ts.columns}, window=10.0) == c
 
 
 def test_engine_cost_errors():

@@ -681,7 +681,7 @@ def engine_cost(events, timeseries=None, window: float | None = None,
     end = float(s[-1])
     agg = np.asarray(events["outcome"]) == "aggregated"
     change = float(s[np.nonzero(agg)[0][-1]]) if np.any(agg) else float(s[0])
-    if timeseries is not None and timeseries["volume"].len() > 1:
+    if timeseries is not None:
         vol = np.asarray(timeseries["volume"], dtype=float)
         moved = np.nonzero(vol[1:] != vol[:-1])[0]
         if moved.size:
