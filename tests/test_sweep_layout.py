@@ -126,8 +126,9 @@ def test_partition_values_round_trip(tmp_path):
 
 
 def test_run_id_definition_and_stability():
-    """run_id = sha256 of the canonical JSON of config (without operational fields, and without
-    the plateau settings while the plateau stop is off) and params, first 16 hex digits; equal
+    """run_id = sha256 of the canonical JSON of config (without operational fields, without
+    the plateau settings while the plateau stop is off and without the encounter tolerance at
+    its default) and params, first 16 hex digits; equal
     for equal runs, independent of wall_time_limit and checkpoint_every, different for any
     change that alters the result."""
     cfg, phys = tiny(0.85, 3), PhysicalParams()
@@ -135,6 +136,7 @@ def test_run_id_definition_and_stability():
     del body["config"]["wall_time_limit"], body["config"]["checkpoint_every"]
     for k in ("stop_at_plateau", "plateau_fraction", "plateau_window", "plateau_hold"):
         del body["config"][k]
+    del body["config"]["encounter_tolerance"]
     text = json.dumps(body, sort_keys=True, separators=(",", ":"))
     assert run_id(cfg, phys) == hashlib.sha256(text.encode()).hexdigest()[:16]
     assert run_id(cfg) == run_id(tiny(0.85, 3), PhysicalParams())
@@ -147,6 +149,7 @@ def test_run_id_definition_and_stability():
         cfg.replace(encounter_model="sd-dem"),
         cfg.replace(sample_every=5),
         cfg.replace(stop_at_plateau=True),
+        cfg.replace(encounter_tolerance=4e-4),
     ]
     ids = {run_id(c) for c in variants} | {run_id(cfg, phys.replace(shear_rate=50.0))}
     ids |= {run_id(cfg, phys.replace(kappa=2e8))}

@@ -62,7 +62,7 @@ _RUN_CONFIG_OPTIONS = {
     "snapshot_every": "snapshot_every", "restructure_strain": "restructure_strain",
     "max_encounter_strain": "max_encounter_strain", "checkpoint_every": "checkpoint_every",
     "surface_orientations": "surface_orientations", "surface_darts": "surface_darts",
-    "contact_gap": "contact_gap",
+    "contact_gap": "contact_gap", "encounter_tolerance": "encounter_tolerance",
 }
 
 
@@ -99,6 +99,9 @@ def add_run_parser(sub) -> None:
                    help=f"default {d.restructure_strain:g}")
     p.add_argument("--max-encounter-strain", type=float, default=None,
                    help=f"default {d.max_encounter_strain:g}")
+    p.add_argument("--encounter-tolerance", type=float, default=None,
+                   help=f"local error tolerance of the encounter DEM per step, radii (default "
+                        f"{d.encounter_tolerance:g}; see docs/performance.md)")
     p.add_argument("--checkpoint-every", type=float, default=None,
                    help=f"seconds (default {d.checkpoint_every:g})")
     p.add_argument("--surface-orientations", type=int, default=None,

@@ -161,6 +161,10 @@ ENCOUNTER_MODELS = ("sd-dem", "ballistic")
 #: Fields of :class:`SimulationConfig` for the plateau stop (evaluated in Python, not the engine).
 PLATEAU_FIELDS = ("stop_at_plateau", "plateau_fraction", "plateau_window", "plateau_hold")
 
+#: Default local error tolerance of the encounter DEM per step, radii (the ``tol`` of
+#: :class:`heteroagg.encounter.DemOptions` and of the engine's DEM).
+DEFAULT_ENCOUNTER_TOLERANCE = 1e-4
+
 
 def _is_int(v: Any) -> bool:
     return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
@@ -210,6 +214,11 @@ class SimulationConfig:
         encounter aggregates, R = a P^{1/3}).
     restructure_strain : strain γ̇Δt integrated after first contact (SPEC §4, ≥ 0).
     max_encounter_strain : strain limit of one encounter (SPEC §4, > 0).
+    encounter_tolerance : local error tolerance of the encounter DEM per step, in radii a
+        (step doubling, SPEC §4; default 1e-4, in (0, 0.01]). The step count of an encounter
+        goes as its inverse square root; the relative tolerance on the gaps of approaching
+        pairs is not changed by it. docs/performance.md measures what a looser value costs in
+        accuracy for encounters of large clusters.
     checkpoint_every : seconds of wall time between periodic checkpoints (> 0).
     contact_gap : contact definition of the snapshot structure analysis, m: two primaries touch
         when their surface gap h ≤ contact_gap (SPEC §7). None: the model's own definition,
@@ -243,6 +252,7 @@ class SimulationConfig:
     encounter_model: str = "sd-dem"
     restructure_strain: float = 10.0
     max_encounter_strain: float = 500.0
+    encounter_tolerance: float = DEFAULT_ENCOUNTER_TOLERANCE
     checkpoint_every: float = 60.0
     contact_gap: float | None = None
     surface_orientations: int = 100
@@ -285,6 +295,7 @@ class SimulationConfig:
             )
         real("restructure_strain", 0.0, lo_open=False)
         real("max_encounter_strain", 0.0)
+        real("encounter_tolerance", 0.0, 0.01)
         real("checkpoint_every", 0.0)
         if self.contact_gap is not None:
             real("contact_gap")

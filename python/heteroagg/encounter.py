@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 
 from heteroagg import _core
+from heteroagg.config import DEFAULT_ENCOUNTER_TOLERANCE
 
 __all__ = ["DemOptions", "EncounterResult", "simulate_encounter", "core_params"]
 
@@ -48,7 +49,7 @@ class DemOptions:
     """
 
     integrator: str = "implicit"
-    tol: float = 1e-4
+    tol: float = DEFAULT_ENCOUNTER_TOLERANCE
     rtol: float = 0.02
     gap_floor: float | None = None
     extrapolate: bool = True

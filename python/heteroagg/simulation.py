@@ -34,6 +34,7 @@ import polars as pl
 
 from heteroagg import _core
 from heteroagg.config import (
+    DEFAULT_ENCOUNTER_TOLERANCE,
     ENCOUNTER_MODELS,
     PLATEAU_FIELDS,
     PhysicalParams,
@@ -125,8 +126,14 @@ def _core_config(config: SimulationConfig, params_dict: dict[str, Any]) -> dict[
         raise ValueError(f"contact_gap: must be > -2 radius, got {gap!r} m")
     d["shear_rate"] = params_dict["shear_rate"]
     d["radius"] = params_dict["radius"]
-    d["model_params"] = json.dumps(params_dict, sort_keys=True)
+    tol = d.pop("encounter_tolerance")
+    # The tolerance enters the run identity only when it is not the default, so that runs and
+    # checkpoints made before the field existed keep their identity.
+    model = params_dict if tol == DEFAULT_ENCOUNTER_TOLERANCE else {
+        **params_dict, "encounter_tolerance": tol}
+    d["model_params"] = json.dumps(model, sort_keys=True)
     d["physical"] = {k: float(v) for k, v in params_dict.items() if _is_real(v)}
+    d["physical"]["encounter_tolerance"] = float(tol)
     d["meta"] = json.dumps({"config": config.to_dict(), "params": params_dict}, sort_keys=True)
     return d
 

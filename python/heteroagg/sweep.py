@@ -40,7 +40,7 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
-from heteroagg.config import PLATEAU_FIELDS, PhysicalParams
+from heteroagg.config import DEFAULT_ENCOUNTER_TOLERANCE, PLATEAU_FIELDS, PhysicalParams
 
 #: The result tables written per run.
 TABLES: tuple[str, ...] = ("timeseries", "events", "clusters", "particles")
@@ -81,6 +81,8 @@ def _identity_dicts(config, params: PhysicalParams) -> dict[str, Any]:
         # is what it was before these fields existed.
         for k in PLATEAU_FIELDS:
             cfg.pop(k, None)
+    if cfg.get("encounter_tolerance") == DEFAULT_ENCOUNTER_TOLERANCE:
+        cfg.pop("encounter_tolerance")  # likewise: identities from before the field existed
     return {"config": cfg, "params": params.to_dict()}
 
 
@@ -90,7 +92,8 @@ def run_id(config, params: PhysicalParams | None = None) -> str:
 
     Fields that do not change the result (``wall_time_limit``, ``checkpoint_every``, and the
     plateau settings while ``stop_at_plateau`` is off) are left out, so a run keeps its
-    identity when only those change.
+    identity when only those change; so is ``encounter_tolerance`` at its default, which keeps
+    the identities of runs from before the field existed.
     """
     params = PhysicalParams() if params is None else params
     text = _canonical_json(_identity_dicts(config, params))

@@ -398,6 +398,7 @@ impl SdDem {
         let a = colloid.radius;
         let delta = g("lubrication_cutoff", 0.1e-9);
         let dem = DemOptions {
+            tol: g("encounter_tolerance", DemOptions::default().tol),
             restructure_strain: opts.restructure_strain,
             max_strain: opts.max_encounter_strain,
             closure_guard: 1e-9 / a,
@@ -582,6 +583,9 @@ mod tests {
         assert_eq!(m.shear_rate, 50.0);
         assert_eq!(m.dem.restructure_strain, 4.0);
         assert!((m.dem.gap_floor - 2e-4).abs() < 1e-15);
+        assert_eq!(m.dem.tol, DemOptions::default().tol);
+        o.physical.push(("encounter_tolerance".into(), 4e-4));
+        assert_eq!(SdDem::from_model_options(&o).unwrap().dem.tol, 4e-4);
         // No machine-dependent wall-clock limit inside a Monte Carlo encounter.
         assert_eq!(m.dem.max_wall_s, f64::INFINITY);
         assert!(m.dem.validate().is_ok());
