@@ -157,7 +157,8 @@ pub struct ModelOptions {
     /// Strain limit of one encounter (SPEC §4, default 500).
     pub max_encounter_strain: f64,
     /// Physical parameters by name, SI (the fields of `PhysicalParams`: "radius", "shear_rate",
-    /// "psi_a", "psi_b", "hamaker", ...).
+    /// "psi_a", "psi_b", "hamaker", ...), and "encounter_tolerance", the DEM step tolerance in
+    /// radii.
     pub physical: Vec<(String, f64)>,
 }
 
