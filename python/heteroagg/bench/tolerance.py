@@ -32,15 +32,16 @@ def superposed_deviation(p, q) -> np.ndarray:
 
 def largest_cluster(run: str):
     """(positions in radii relative to the centre of mass, types 0/1, params, id, size) of the
-    largest cluster in the last snapshot of a run directory (checkpoint or results)."""
+    largest cluster in the last snapshot of a run directory (its results, or its checkpoint when
+    that is newer, as `heteroagg plot` reads it)."""
     from pathlib import Path
 
     import polars as pl
 
-    from heteroagg import PhysicalParams, read_checkpoint, read_results
+    from heteroagg import PhysicalParams
+    from heteroagg.cli import _latest_result
 
-    ck = Path(run) / "checkpoint.hamc"
-    res = read_checkpoint(ck)[0] if ck.exists() else read_results(run)
+    res = _latest_result(Path(run))
     pa = res.particles
     if pa.height == 0:
         raise ValueError(f"{run}: no cluster snapshots")
