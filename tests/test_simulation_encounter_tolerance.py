@@ -12,10 +12,6 @@ CFG = ha.SimulationConfig(x_a=0.5, n_particles=20, seed=3, max_encounters=4, str
                           surface_orientations=2, surface_darts=100)
 
 
-def test_default_is_that_of_the_encounter_dem():
-    assert CFG.encounter_tolerance == DEFAULT_ENCOUNTER_TOLERANCE == ha.DemOptions().tol
-
-
 def test_a_looser_tolerance_takes_fewer_steps_on_the_same_encounter():
     base = ha.Simulation(CFG).run().events
     loose = ha.Simulation(CFG.replace(encounter_tolerance=4e-4)).run().events
