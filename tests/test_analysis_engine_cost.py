@@ -7,7 +7,7 @@ import numpy as np
 import polars as pl
 import pytest
 from heteroagg import cli
-from heteroagg.analysis import earliest_plateau, engine_cost
+from heteroagg.analysis import earliest_plateau, engine_cost, plateau_eta
 
 
 def _events(outcomes, walls, spacing=1.0):
@@ -84,3 +84,33 @@ def test_status_projection_uses_the_population_cost():
     assert line.endswith(f"({more:.3g} more strain, {cli._hours(3.0 * more)} at the 3 s per "
                          "unit strain since the population last changed at γ̇t = 60, "
                          "40 encounters)"), line
+
+
+def _grown_then_flat(end=100.0):
+    s = np.arange(0.0, end + 1.0, 1.0)
+    return pl.DataFrame({"strain": s, "volume": np.ones_like(s),
+                         "mean_size": 1.0 + np.minimum(s, 60.0) / 60.0})
+
+
+def test_plateau_eta_prices_the_remaining_strain_at_the_population_cost():
+    ev, ts = _run(), _grown_then_flat()
+    eta = plateau_eta(ts, ev, 0.1, 10.0, hold=50.0)
+    proj = earliest_plateau(ts, 0.1, 10.0, hold=50.0)
+    assert eta.projection == proj
+    # from the last encounter (γ̇t = 100) at 3 s per unit strain (the 40 misses since 60)
+    assert eta.remaining_strain == pytest.approx(proj.reported_at - 100.0, rel=1e-15)
+    assert eta.cost == engine_cost(ev, ts, 10.0)
+    assert eta.seconds == pytest.approx(3.0 * eta.remaining_strain, rel=1e-14)
+
+
+def test_plateau_eta_when_the_report_is_due_or_there_is_no_growth():
+    # a run already past the soonest report: nothing remains, nothing is priced
+    ev = _run(n_after=200)
+    ts = _grown_then_flat(260.0)
+    eta = plateau_eta(ts, ev, 0.1, 10.0, hold=50.0)
+    assert eta.projection.reported_at < 260.0
+    assert eta.remaining_strain == 0.0 and eta.cost is None and eta.seconds == 0.0
+    flat = ts.with_columns(pl.lit(1.0).alias("mean_size"))
+    assert plateau_eta(flat, ev, 0.1, 10.0) is None
+    with pytest.raises(ValueError, match="events: no encounters"):
+        plateau_eta(ts, _events([], []), 0.1, 10.0)

@@ -12,7 +12,8 @@ tests (test_analysis_growth.py).
 import heteroagg as ha
 import pytest
 from _resume import interrupt_after_first_chunk
-from heteroagg.analysis import plateau_onset
+from heteroagg.analysis import plateau_eta, plateau_onset
+from heteroagg.simulation import _PlateauStop
 from heteroagg.sweep import run_id
 
 BASE = ha.SimulationConfig(x_a=0.5, n_particles=400, seed=1, strain_end=1e4,
@@ -97,3 +98,22 @@ def test_plateau_settings_enter_the_run_identity_only_when_on():
     assert run_id(STOP) != run_id(STOP.replace(plateau_hold=600.0))
     # the stored configuration round-trips (it is in the checkpoint and Parquet metadata)
     assert ha.SimulationConfig.from_dict(STOP.to_dict()) == STOP
+
+
+def test_progress_shows_the_plateau_projection(capsys):
+    # Part of the run: the projection in the progress text is plateau_eta of the engine's tables
+    sim = ha.Simulation(STOP)
+    engine = sim._engine(None, False)
+    engine.advance(300, 60.0)
+    stop = _PlateauStop(STOP)
+    assert not stop.reached(engine)
+    result = ha.simulation._result_from_tables(engine.tables(), STOP, sim._params_dict,
+                                               "checkpoint")
+    eta = plateau_eta(result.timeseries, result.events, *ARGS, hold=500.0)
+    text = stop.describe(engine)
+    assert text.startswith(f" growth {stop.relative:.2f}×peak")
+    assert f", plateau ≥ γ̇t {eta.projection.reported_at:.4g} in ≥ " in text
+    # the bar: the projection, not tqdm's time to strain_end
+    ha.Simulation(STOP).run(progress=True)
+    err = capsys.readouterr().err
+    assert "plateau ≥ γ̇t" in err and "<" not in err

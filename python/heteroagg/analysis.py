@@ -31,6 +31,8 @@ __all__ = [
     "EngineCost",
     "earliest_plateau",
     "engine_cost",
+    "PlateauEta",
+    "plateau_eta",
     "growth_rate",
     "plateau_onset",
     "SurfaceCounts",
@@ -695,3 +697,39 @@ def engine_cost(events, timeseries=None, window: float | None = None,
     recent = s > end - span
     cost = float(wall[recent].sum()) / span if span > 0 else float("nan")
     return EngineCost(cost, end - span, int(recent.sum()), "window")
+
+
+class PlateauEta(NamedTuple):
+    """Result of :func:`plateau_eta`."""
+
+    projection: PlateauProjection
+    """The soonest onset and report of the plateau test (:func:`earliest_plateau`)."""
+    remaining_strain: float
+    """Strain γ̇t from the last encounter to ``projection.reported_at`` (0 if already past)."""
+    cost: EngineCost | None
+    """The current engine cost (:func:`engine_cost`); None when nothing remains."""
+
+    @property
+    def seconds(self) -> float:
+        """Engine seconds to ``projection.reported_at`` at ``cost`` (0 if nothing remains)."""
+        if self.cost is None:
+            return 0.0
+        return self.remaining_strain * self.cost.seconds_per_strain
+
+
+def plateau_eta(timeseries, events, fraction: float = 0.1, window: float | None = None,
+                hold: float = 0.0) -> PlateauEta | None:
+    """How far a running realization is from the soonest pass of the plateau test, in strain
+    and in engine time: :func:`earliest_plateau` (same ``fraction``, ``window``, ``hold``)
+    measured from the last encounter, priced at :func:`engine_cost`. It is a lower bound on
+    the time: every further aggregation postpones the plateau. None if ``mean_size`` has not
+    grown. ``events`` as for :func:`engine_cost` (raises ``ValueError`` if empty)."""
+    s = np.asarray(events["strain"], dtype=float)
+    if s.size == 0:
+        raise ValueError("events: no encounters")
+    proj = earliest_plateau(timeseries, fraction, window, hold=hold)
+    if proj is None:
+        return None
+    more = max(proj.reported_at - float(s[-1]), 0.0)
+    cost = engine_cost(events, timeseries, window) if more > 0 else None
+    return PlateauEta(proj, more, cost)

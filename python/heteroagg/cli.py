@@ -303,29 +303,29 @@ def cmd_status(args: argparse.Namespace) -> int:
 
 
 def _plateau_projection(result, window: float | None, fraction: float, hold: float) -> str:
-    """One line on :func:`heteroagg.analysis.earliest_plateau`: the soonest the plateau test
-    could pass, and what getting there costs at the engine time per unit strain the run is
-    spending now (:func:`heteroagg.analysis.engine_cost`: since its population last changed,
-    or over the last window)."""
-    from heteroagg.analysis import earliest_plateau, engine_cost
+    """One line on :func:`heteroagg.analysis.plateau_eta`: the soonest the plateau test could
+    pass, and what getting there costs at the engine time per unit strain the run is spending
+    now (:func:`heteroagg.analysis.engine_cost`: since its population last changed, or over the
+    last window)."""
+    from heteroagg.analysis import plateau_eta
 
     ts, ev = result.timeseries, result.events
     if ts.height < 3 or ev.height == 0:
         return "plateau projection: too few samples"
-    proj = earliest_plateau(ts, fraction, window, hold=hold)
-    if proj is None:
+    eta = plateau_eta(ts, ev, fraction, window, hold)
+    if eta is None:
         return "plateau projection: <P> has not grown"
-    end = float(ev["strain"][-1])  # the last encounter (the last sample may be earlier)
+    proj = eta.projection
     line = (f"if it aggregates no more: plateau onset γ̇t = {proj.onset:.4g}, reported from "
             f"γ̇t = {proj.reported_at:.4g}")
-    more = proj.reported_at - end
-    if more <= 0:
+    if eta.cost is None:
         return line + " (reached)"
-    cost = engine_cost(ev, ts, window)
+    cost = eta.cost
+    end = float(ev["strain"][-1])  # the last encounter (the last sample may be earlier)
     basis = (f"since the population last changed at γ̇t = {cost.since:.4g}, "
              f"{cost.encounters} encounters" if cost.basis == "population"
              else f"of the last {end - cost.since:.3g}")
-    return (line + f" ({more:.3g} more strain, {_hours(more * cost.seconds_per_strain)} at "
+    return (line + f" ({eta.remaining_strain:.3g} more strain, {_hours(eta.seconds)} at "
             f"the {cost.seconds_per_strain:.3g} s per unit strain {basis})")
 
 

@@ -281,7 +281,9 @@ class Simulation:
 
         progress : show a tqdm bar (encounters, strain, ⟨P⟩, rate, ETA). Without it, every
             periodic checkpoint logs the same figures at INFO level (logger
-            ``heteroagg.simulation``).
+            ``heteroagg.simulation``). With ``stop_at_plateau`` the ETA is that of the plateau:
+            the growth rate relative to its peak, the soonest the test could pass and the engine
+            time to get there at the current cost (:func:`heteroagg.analysis.plateau_eta`).
         checkpoint : file for periodic (every ``checkpoint_every`` s), final and Ctrl-C
             checkpoints; written atomically (its directory is created if needed).
         resume : continue from ``checkpoint`` if it exists (the stored configuration must
@@ -304,9 +306,12 @@ class Simulation:
         if progress:
             from tqdm.auto import tqdm
 
+            # With stop_at_plateau the end is the plateau, not strain_end: the postfix then
+            # gives the projection instead of tqdm's time to strain_end.
+            remaining = "" if self.config.stop_at_plateau else "<{remaining}"
             bar = tqdm(total=self.config.strain_end, unit="γ̇t", desc="MC",
-                       bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} γ̇t [{elapsed}<{remaining}"
-                                  "{postfix}]")
+                       bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} γ̇t [{elapsed}"
+                                  + remaining + "{postfix}]")
         last_ck = time.monotonic()
         t_start = time.monotonic()
         p0 = engine.progress()
@@ -328,7 +333,7 @@ class Simulation:
                     rate = (p["encounters"] - p0["encounters"]) / max(
                         time.monotonic() - t_start, 1e-9)
                     bar.n = min(p["strain"], self.config.strain_end)
-                    growth = plateau.describe() if plateau is not None else ""
+                    growth = plateau.describe(engine) if plateau is not None else ""
                     bar.set_postfix_str(f"enc={p['encounters']} ⟨P⟩={p['mean_size']:.3g} "
                                         f"{rate:.3g} enc/s{growth}", refresh=False)
                     bar.refresh()
@@ -343,7 +348,7 @@ class Simulation:
                             p["encounters"], p["strain"], p["mean_size"],
                             (p["encounters"] - p0["encounters"])
                             / max(time.monotonic() - t_start, 1e-9),
-                            plateau.describe() if plateau is not None else "", ck)
+                            plateau.describe(engine) if plateau is not None else "", ck)
         except KeyboardInterrupt:
             if ck is not None:
                 engine.save_checkpoint(os.fspath(ck))
@@ -369,12 +374,18 @@ class _PlateauStop:
     """The plateau test of ``stop_at_plateau`` on the engine's time series, run once per new
     sample."""
 
+    ETA_EVERY = 30.0
+    """Seconds between two projections in the progress text (one costs ~0.1 s at 10⁴
+    encounters: all events are read)."""
+
     def __init__(self, config: SimulationConfig) -> None:
         self.config = config
         self.samples = -1
         self.onset: float | None = None
         self.strain = 0.0
         self.relative: float | None = None
+        self.eta_at: float | None = None
+        self.eta = ""
 
     def reached(self, engine: Any) -> bool:
         from heteroagg.analysis import _onset, relative_growth_rate
@@ -394,9 +405,40 @@ class _PlateauStop:
         self.relative = float(rel[-1]) if rel.size else None
         return self.onset is not None
 
-    def describe(self) -> str:
-        """Progress text: the last full window's growth rate relative to its peak."""
-        return "" if self.relative is None else f" growth {self.relative:.2f}×peak"
+    def describe(self, engine: Any = None) -> str:
+        """Progress text: the last full window's growth rate relative to its peak and, given
+        the engine, the soonest the test could pass and the engine time to get there
+        (:func:`heteroagg.analysis.plateau_eta`, recomputed at most every ``ETA_EVERY`` s)."""
+        if self.relative is None:
+            return ""
+        text = f" growth {self.relative:.2f}×peak"
+        if engine is not None and self.onset is None:
+            now = time.monotonic()
+            if self.eta_at is None or now - self.eta_at >= self.ETA_EVERY:
+                self.eta_at = now
+                self.eta = self._eta(engine)
+            text += self.eta
+        return text
+
+    def _eta(self, engine: Any) -> str:
+        from heteroagg.analysis import plateau_eta
+
+        tables = engine.tables()
+        ev = tables["events"]
+        if len(ev["strain"]) == 0:
+            return ""
+        events = {"strain": ev["strain"], "wall_time": ev["wall_time"],
+                  "outcome": np.asarray(OUTCOMES)[ev["outcome"].astype(np.intp)]}
+        c = self.config
+        eta = plateau_eta(tables["timeseries"], events, c.plateau_fraction, c.plateau_window,
+                          c.plateau_hold)
+        if eta is None:
+            return ""
+        text = f", plateau ≥ γ̇t {eta.projection.reported_at:.4g}"
+        if eta.cost is None:
+            return text
+        h = eta.seconds / 3600.0
+        return text + (f" in ≥ {h:.2g} h" if h >= 1 else f" in ≥ {eta.seconds / 60:.2g} min")
 
     def announce(self) -> None:
         c = self.config
