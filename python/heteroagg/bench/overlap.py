@@ -72,12 +72,11 @@ def bench_overlap(runs: Sequence[str], from_strain: float = 0.0,
     makespan of :func:`overlapped_wall_time` on each number of workers."""
     from pathlib import Path
 
-    from heteroagg import read_checkpoint, read_results
+    from heteroagg.cli import _latest_result
 
     out = {}
     for run in runs:
-        ck = Path(run) / "checkpoint.hamc"
-        res = read_checkpoint(ck)[0] if ck.exists() else read_results(run)
+        res = _latest_result(Path(run))
         ev = res.events.filter(res.events["strain"] >= from_strain)
         deps = encounter_dependencies(ev["id_i"], ev["id_j"],
                                       (ev["outcome"] == "aggregated").to_list())
