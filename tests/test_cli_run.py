@@ -175,3 +175,24 @@ def test_plot_reads_the_newer_of_results_and_checkpoint(tmp_path):
                      "--realizations", "--plateau", "--plateau-window", "5000",
                      "--plateau-hold", "1000"]) == 0
     assert (tmp_path / "figs" / "fig5_mean_size.png").is_file()
+
+
+def test_plot_eq12_efficiency_is_the_runs_unlike_pair(capsys):
+    """`heteroagg plot` draws eq 12 with η_AB of the run's own Ψ_A, Ψ_B (and ζ) by default."""
+    from types import SimpleNamespace
+
+    cfg = ha.SimulationConfig(x_a=0.85, n_particles=50, seed=1, strain_end=1e3, zeta=1.3)
+    phys = ha.PhysicalParams(psi_a=0.030, psi_b=-0.045)
+    run = SimpleNamespace(config=cfg, params=phys.to_dict())
+    eta = cli._eq12_efficiency(run)
+    assert eta == ha.efficiency_map(0.030, -0.045, phys, grid=20, zeta=1.3).efficiency
+    assert "Ψ_A = +30 mV, Ψ_B = -45 mV" in capsys.readouterr().err
+    # Table 1 (±40 mV, ζ = 1.2): the adaptive map of docs/population.md gives
+    # 0.7569 ± 0.0014; the 20×20 midpoint grid is within its discretisation error (≈ 0.012)
+    default = SimpleNamespace(config=cfg.replace(zeta=1.2), params=ha.PhysicalParams().to_dict())
+    assert abs(cli._eq12_efficiency(default) - 0.7569) < 0.02
+    # ballistic runs aggregate at every encounter: no eq 12 curve unless --eta-ab is given
+    ballistic = SimpleNamespace(config=cfg.replace(encounter_model="ballistic"),
+                                params=phys.to_dict())
+    assert cli._eq12_efficiency(ballistic) is None
+    assert "no eq 12 curve" in capsys.readouterr().err

@@ -9,7 +9,7 @@ from heteroagg import colloid, hydro
 from heteroagg._core import HeteroaggError
 from heteroagg._core import __version__ as __version__
 from heteroagg.config import PhysicalParams, SimulationConfig
-from heteroagg.efficiency import EfficiencyMap, efficiency_curve, efficiency_map
+from heteroagg.efficiency import EfficiencyMap, efficiency_ab, efficiency_curve, efficiency_map
 from heteroagg.encounter import DemOptions, EncounterResult, simulate_encounter
 from heteroagg.io import read_results
 from heteroagg.simulation import Simulation, SimulationResult, read_checkpoint, run_realizations
@@ -27,6 +27,7 @@ __all__ = [
     "colloid",
     "efficiency_curve",
     "efficiency_map",
+    "efficiency_ab",
     "hydro",
     "simulate_encounter",
     "read_checkpoint",

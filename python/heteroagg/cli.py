@@ -356,8 +356,10 @@ def add_plot_parser(sub) -> None:
                     "plotted from the checkpoint: the state it has reached.")
     p.add_argument("dirs", type=Path, nargs="+", help="result directories (realizations)")
     p.add_argument("--out", type=Path, default=None, help="figure directory (default: first DIR)")
-    p.add_argument("--eta-ab", type=float, default=1.0,
-                   help="η_AB for the eq 12 curve of Fig. 4 (from the efficiency map)")
+    p.add_argument("--eta-ab", type=float, default=None,
+                   help="η_AB for the eq 12 curve of Fig. 4 (default: the 20×20 efficiency "
+                        "map of the first run's Ψ_A, Ψ_B, physical parameters and ζ, computed "
+                        "here; SD-DEM runs only)")
     p.add_argument("--realizations", action="store_true",
                    help="Fig. 5: draw every realization next to the mean")
     p.add_argument("--plateau", action="store_true",
@@ -385,6 +387,25 @@ def _latest_result(directory: Path):
     return read_results(directory)
 
 
+def _eq12_efficiency(result) -> float | None:
+    """η_AB of a run's unlike pair for the eq 12 curve (:func:`heteroagg.efficiency_ab` at its
+    stored physical parameters and ζ), or None for ballistic runs, whose encounters all
+    aggregate, and runs without stored potentials."""
+    from heteroagg.config import PhysicalParams
+    from heteroagg.efficiency import efficiency_ab
+    from heteroagg.simulation import _params_from_dict
+
+    params = _params_from_dict(result.params)
+    if result.config.encounter_model != "sd-dem" or not isinstance(params, PhysicalParams):
+        print("Fig. 4: no eq 12 curve (ballistic run or no stored potentials; set --eta-ab)",
+              file=sys.stderr)
+        return None
+    eta = efficiency_ab(params, zeta=result.config.zeta)
+    print(f"Fig. 4: eq 12 with η_AB = {eta:.4f} (20×20 efficiency map, Ψ_A = "
+          f"{1e3 * params.psi_a:+g} mV, Ψ_B = {1e3 * params.psi_b:+g} mV)", file=sys.stderr)
+    return eta
+
+
 def cmd_plot(args: argparse.Namespace) -> int:
     from heteroagg import plots_mc
 
@@ -397,7 +418,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     plt = plots_mc._pyplot()
     written = []
-    ax = plots_mc.plot_monomer_decay(results, eta_ab=args.eta_ab)
+    eta = args.eta_ab if args.eta_ab is not None else _eq12_efficiency(results[0])
+    ax = plots_mc.plot_monomer_decay(results, eta_ab=eta)
     written.append(out / f"fig4_monomer_decay.{args.format}")
     ax.figure.savefig(written[-1], dpi=150, bbox_inches="tight")
     plateau = ({"window": args.plateau_window, "hold": args.plateau_hold} if args.plateau

@@ -32,6 +32,7 @@ from heteroagg.encounter import DemOptions, _params, core_params
 __all__ = [
     "EfficiencyMap",
     "efficiency_map",
+    "efficiency_ab",
     "efficiency_curve",
     "plot_efficiency_curve",
     "read_efficiency_map",
@@ -414,6 +415,18 @@ def efficiency_map(
         wall_s=time.perf_counter() - t_start,
         threads=nthreads,
     )
+
+
+def efficiency_ab(params=None, grid: int = 20, zeta: float = 1.2,
+                  threads: int | None = None) -> float:
+    """η_AB, the aggregation efficiency (eq 10) of the unlike pair of a population: the
+    ``grid`` × ``grid`` :func:`efficiency_map` of Ψ_A = ``params.psi_a`` against
+    Ψ_B = ``params.psi_b`` (:class:`heteroagg.PhysicalParams`, SI; default Table 1) over the
+    offsets of the Monte Carlo's disk of radius ζ·2a. It sets the initial monomer decay of
+    eq 12. Dimensionless; ~1–3 s on 2 cores at the default grid."""
+    params = _params(params)
+    return efficiency_map(params.psi_a, params.psi_b, params, grid=grid, threads=threads,
+                          zeta=zeta).efficiency
 
 
 def efficiency_curve(
