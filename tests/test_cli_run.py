@@ -46,7 +46,8 @@ def test_run_and_plot(tmp_path):
     figs = tmp_path / "figs"
     assert cli.main(["plot", str(out), str(out2), "--out", str(figs)]) == 0
     names = sorted(f.name for f in figs.iterdir())
-    assert names == ["fig4_monomer_decay.png", "fig5_mean_size.png", "fig6_size_classes.png"]
+    assert names == ["capture_fraction.png", "fig4_monomer_decay.png", "fig5_mean_size.png",
+                     "fig6_size_classes.png"]
 
 
 def test_run_errors(tmp_path):

@@ -95,3 +95,34 @@ def test_mean_size_realizations_and_plateau(results):
     assert not [ln for ln in ax.lines if ln.get_marker() == "o"]
     ax = plots_mc.plot_mean_size(results[:4], plateau=True)  # ballistic: still growing
     assert not [ln for ln in ax.lines if ln.get_marker() == "o"]
+
+
+def test_plot_capture_fraction(results):
+    from types import SimpleNamespace
+
+    from heteroagg.analysis import capture_fraction
+
+    # ballistic: every encounter aggregates, so every pooled point is at 1 with its interval
+    ax = plots_mc.plot_capture_fraction(results, bins=4)
+    lines = [c for c in ax.containers]
+    assert len(lines) == 4  # 2 compositions × (A monomer, cluster)
+    for c in lines:
+        y = c[0].get_ydata()
+        assert y.size > 0 and np.all(y == 1.0)
+    assert ax.get_yscale() == "log"
+    # hand-built realizations: the points are the pooled capture fractions; a bin with
+    # encounters but no aggregation is drawn at its upper bound
+    ev = pl.DataFrame({"strain": [1.0, 2.0, 3.0, 11.0, 12.0], "size_i": [1] * 5,
+                       "n_a_i": [1] * 5, "size_j": [3] * 5, "n_a_j": [2] * 5,
+                       "outcome": ["aggregated", "missed", "missed", "missed", "missed"]})
+    cfg = ha.SimulationConfig(x_a=0.85, n_particles=50, strain_end=20.0)
+    runs = [SimpleNamespace(config=cfg, params={"shear_rate": 10.0}, events=ev)] * 2
+    ax = plots_mc.plot_capture_fraction(runs, bins=[0.0, 10.0, 20.0], partners=("A",))
+    pooled = capture_fraction([ev, ev], [0.0, 10.0, 20.0], "A")
+    (bar,) = ax.containers
+    assert bar[0].get_ydata().tolist() == [pooled["fraction"][0]] == [2 / 6]
+    marks = [ln for ln in ax.lines if ln.get_marker() == "v"]
+    assert len(marks) == 1 and marks[0].get_ydata().tolist() == [pooled["high"][1]]
+    assert marks[0].get_xdata().tolist() == [15.0]
+    with pytest.raises(ValueError, match="bins"):
+        plots_mc.plot_capture_fraction(runs, bins=0)

@@ -33,6 +33,7 @@ __all__ = [
     "engine_cost",
     "PlateauEta",
     "plateau_eta",
+    "capture_fraction",
     "growth_rate",
     "plateau_onset",
     "SurfaceCounts",
@@ -733,3 +734,88 @@ def plateau_eta(timeseries, events, fraction: float = 0.1, window: float | None 
     more = max(proj.reported_at - float(s[-1]), 0.0)
     cost = engine_cost(events, timeseries, window) if more > 0 else None
     return PlateauEta(proj, more, cost)
+
+
+CAPTURE_PARTNERS = ("A", "B", "cluster")
+
+
+def _wilson(k: np.ndarray, n: np.ndarray, z: float) -> tuple[np.ndarray, np.ndarray]:
+    """Wilson score interval of a binomial proportion k/n (NaN where n = 0)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        p = k / n
+        d = 1.0 + z * z / n
+        c = (p + z * z / (2 * n)) / d
+        r = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    # exact ends: 0 successes give low = 0 and n successes high = 1 (not 1 − rounding)
+    low = np.where(k == 0, 0.0, np.maximum(c - r, 0.0))
+    high = np.where(k == n, 1.0, np.minimum(c + r, 1.0))
+    return np.where(n > 0, low, np.nan), np.where(n > 0, high, np.nan)
+
+
+def capture_fraction(events, bins, partner: str = "A", z: float = 1.96,
+                     sizes: tuple[int, int | None] = (2, None)) -> pl.DataFrame:
+    """The aggregated fraction of the encounters of clusters (P ≥ 2) with ``partner`` per
+    strain bin: an A monomer (``"A"``), a B monomer (``"B"``) or another cluster
+    (``"cluster"``). Per encounter it measures what the paper's stages 3–4 turn on: a cluster
+    covered by A captures the A monomers (and the A-covered clusters) it meets less and less
+    often (SPEC §7); its decline at fixed partner is the shielding.
+
+    ``events``: the events table (strain, size_i, n_a_i, size_j, n_a_j, outcome), or a list of
+    them (realizations, pooled: their counts are summed per bin); ``bins``:
+    increasing strain edges γ̇t (an encounter at strain s falls in [lo, hi)). Returns a polars
+    DataFrame with one row per bin: strain_lo, strain_hi, encounters, aggregated, fraction
+    (NaN for an empty bin) and low, high: the Wilson score interval at ``z`` standard normal
+    deviates (default 95 %), which stays inside [0, 1] when few or none aggregated.
+    ``sizes = (lo, hi)`` keeps the encounters whose cluster (the larger one for ``"cluster"``)
+    has lo ≤ P < hi (hi None: no upper bound), to separate the ageing of the surfaces from the
+    growth of the clusters, whose sampled disk (eq 1) widens with R.
+    """
+    if partner not in CAPTURE_PARTNERS:
+        raise ValueError(f"partner: must be one of {CAPTURE_PARTNERS}, got {partner!r}")
+    z = _real("z", z, 0.0)
+    try:
+        lo_p, hi_p = sizes
+    except (TypeError, ValueError):
+        raise ValueError(f"sizes: expected (lo, hi), got {sizes!r}") from None
+    lo_p = _count(lo_p, "sizes")
+    hi_p = None if hi_p is None else _count(hi_p, "sizes")
+    if lo_p < 2 or (hi_p is not None and hi_p <= lo_p):
+        raise ValueError(f"sizes: needs 2 ≤ lo < hi, got {sizes!r}")
+    edges = np.asarray(bins, dtype=float)
+    if edges.ndim != 1 or edges.size < 2 or not np.all(np.isfinite(edges)) or np.any(
+            np.diff(edges) <= 0):
+        raise ValueError("bins: needs at least 2 finite, increasing strain edges")
+    tables = list(events) if isinstance(events, (list, tuple)) else [events]
+    if not tables:
+        raise ValueError("events: an empty list of tables")
+    try:
+        s, size_i, size_j, a_i, a_j, outcome = (
+            np.concatenate([np.asarray(t[c]) for t in tables])
+            for c in ("strain", "size_i", "size_j", "n_a_i", "n_a_j", "outcome"))
+    except (KeyError, pl.exceptions.ColumnNotFoundError) as exc:
+        raise ValueError(f"events: missing column {exc}") from exc
+    s = s.astype(float)
+    agg = outcome == "aggregated"
+    big = np.maximum(size_i, size_j)
+    in_sizes = (big >= lo_p) & (True if hi_p is None else big < hi_p)
+    if partner == "cluster":
+        keep = (size_i >= 2) & (size_j >= 2) & in_sizes
+    else:
+        n_a = 1 if partner == "A" else 0
+
+        def monomer(size, a):
+            return (size == 1) & (a == n_a)
+
+        keep = ((monomer(size_i, a_i) & (size_j >= 2)) | (monomer(size_j, a_j) & (size_i >= 2))
+                ) & in_sizes
+    k = np.searchsorted(edges, s[keep], side="right") - 1
+    inside = (k >= 0) & (k < edges.size - 1)
+    n = np.bincount(k[inside], minlength=edges.size - 1).astype(float)
+    hits = np.bincount(k[inside], weights=agg[keep][inside].astype(float),
+                       minlength=edges.size - 1)
+    low, high = _wilson(hits, n, z)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        frac = hits / n
+    return pl.DataFrame({"strain_lo": edges[:-1], "strain_hi": edges[1:],
+                         "encounters": n.astype(np.int64), "aggregated": hits.astype(np.int64),
+                         "fraction": frac, "low": low, "high": high})

@@ -351,9 +351,10 @@ def _growth_summary(ts, window: float | None, fraction: float, hold: float) -> s
 def add_plot_parser(sub) -> None:
     p = sub.add_parser(
         "plot", help="Figs 4–6 from result directories",
-        description="Figs 4–6 from result directories. A directory whose checkpoint is newer "
-                    "than its results (a run still going, or stopped by Ctrl-C or SIGTERM) is "
-                    "plotted from the checkpoint: the state it has reached.")
+        description="Figs 4–6 from result directories, and the aggregated fraction of cluster "
+                    "encounters against γ̇t (capture_fraction). A directory whose checkpoint "
+                    "is newer than its results (a run still going, or stopped by Ctrl-C or "
+                    "SIGTERM) is plotted from the checkpoint: the state it has reached.")
     p.add_argument("dirs", type=Path, nargs="+", help="result directories (realizations)")
     p.add_argument("--out", type=Path, default=None, help="figure directory (default: first DIR)")
     p.add_argument("--eta-ab", type=float, default=None,
@@ -430,6 +431,9 @@ def cmd_plot(args: argparse.Namespace) -> int:
     fig = plots_mc.plot_size_classes(results)
     written.append(out / f"fig6_size_classes.{args.format}")
     fig.savefig(written[-1], dpi=150, bbox_inches="tight")
+    ax = plots_mc.plot_capture_fraction(results)
+    written.append(out / f"capture_fraction.{args.format}")
+    ax.figure.savefig(written[-1], dpi=150, bbox_inches="tight")
     plt.close("all")
     for w in written:
         print(w)

@@ -20,6 +20,7 @@ __all__ = [
     "eq12_rate",
     "group_results",
     "monomer_decay_slopes",
+    "plot_capture_fraction",
     "plot_mean_size",
     "plot_monomer_decay",
     "plot_size_classes",
@@ -205,3 +206,45 @@ def plot_size_classes(results: Any, axes: Sequence | None = None):
         ax.set_ylabel("normalised concentration")
     axes[0].legend(fontsize=8)
     return fig
+
+
+_PARTNER_LABEL = {"A": "A monomer", "B": "B monomer", "cluster": "cluster"}
+
+
+def plot_capture_fraction(results: Any, bins: Any = 10, partners: Sequence[str] = ("A",
+                          "cluster"), ax=None):
+    """The shielding per encounter: the aggregated fraction of cluster encounters with each
+    partner (:func:`heteroagg.analysis.capture_fraction`) against γ̇t, the realizations of
+    each (x_A, γ̇) pooled, with 95 % Wilson intervals on a log axis. A bin in which none
+    aggregated is drawn as ▽ at its upper bound. ``bins``: strain edges, or a number of equal
+    bins up to the longest run. Returns the Axes."""
+    from heteroagg.analysis import capture_fraction
+
+    plt = _pyplot()
+    rs = _as_list(results)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 4.5))
+    if np.ndim(bins) == 0:
+        if not (isinstance(bins, (int, np.integer)) and bins >= 1):
+            raise ValueError(f"bins: must be strain edges or a positive integer, got {bins!r}")
+        end = max(float(r.events["strain"].max() or 0.0) for r in rs)
+        bins = np.linspace(0.0, end * (1 + 1e-12) if end > 0 else 1.0, int(bins) + 1)
+    for key, group in group_results(rs).items():
+        for partner, marker in zip(partners, "osd^", strict=False):
+            pooled = capture_fraction([r.events for r in group], bins, partner)
+            n, k = pooled["encounters"].to_numpy(), pooled["aggregated"].to_numpy()
+            mid = 0.5 * (pooled["strain_lo"].to_numpy() + pooled["strain_hi"].to_numpy())
+            f, lo, hi = (pooled[c].to_numpy() for c in ("fraction", "low", "high"))
+            some = k > 0
+            bar = ax.errorbar(mid[some], f[some], yerr=(f[some] - lo[some], hi[some] - f[some]),
+                              fmt=marker, ms=4, capsize=2,
+                              label=f"{_label(key)}, with {_PARTNER_LABEL[partner]}")
+            none = (k == 0) & (n > 0)
+            if np.any(none):
+                ax.plot(mid[none], hi[none], "v", mfc="none", color=bar[0].get_color(), ms=5)
+    ax.set_yscale("log")
+    ax.set_xlabel("γ̇t")
+    ax.set_ylabel("aggregated fraction of cluster encounters")
+    ax.legend(fontsize=7)
+    return ax
+
