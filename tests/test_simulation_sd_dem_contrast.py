@@ -21,6 +21,14 @@ The shielding criterion — cluster encounters (P ≥ 2 on either side) aggregat
 failure (strict, so a change that meets it is noticed): 0.0512 against 0.0442, 2.2σ. At the
 reduced sizes the fraction is 0.074 (501 encounters) at 0.5 against 0.057 (246) at 0.85, within
 1σ, because the early cluster encounters are nearly all dimer–monomer at both compositions.
+Shielding per encounter, the A monomers (full size only): over the second half of the run
+(γ̇t ≥ 10⁴) the clusters capture the A monomers they meet less often at 0.85 than at 0.5, by
+more than 3 standard errors. Measured on the stored runs below: 0.0619 (127 of 2051) at 0.5
+against 0.0384 (142 of 3695) at 0.85, 3.8 standard errors; over the first 10⁴ they agree
+(0.061 against 0.055). This observable was chosen after the long x_A = 0.85 realizations
+(docs/population.md, "The shielding per encounter") showed the A-monomer capture of clusters
+falling 30-fold by γ̇t = 10⁵; the pooled cluster encounters above mix it with the B monomers
+and cluster pairs, which are captured about as often at both compositions.
 Fig. 9 criterion (full size only; the reduced clusters are too small): the minority particles
 of the 0.85 clusters have more contacts (n_c) than those of 0.5 clusters of the same size, by
 more than 3 standard errors in every class P = 3–4, 5–8, 9–16 with 5 clusters at both.
@@ -34,8 +42,9 @@ settings (20 × 4000), which do not change a trajectory:
 n_c 1.52 (379 clusters) against 2.20 (199) at P = 3–4, 2.24 (220) against 3.41 (93) at 5–8,
 3.12 (97) against 4.57 (29) at 9–16, i.e. 15, 12 and 12 standard errors; θ 92.6° (112) against
 98.2° (34), 5.4 standard errors (2.5 with two seeds only); surface excess −0.008 (711) against
-+0.095 (326), 26 standard errors. The per-encounter shielding criterion fails on the same runs
-(0.0512 against 0.0442), as it must for the strict expected failure.
++0.095 (326), 26 standard errors; A monomers captured late 0.0619 against 0.0384. The pooled
+per-encounter criterion fails on the same runs (0.0512 against 0.0442), as it must for the strict
+expected failure. (Their cluster-encounter counts, 12108 and 6360, are those of the fixture.)
 """
 
 import math
@@ -43,6 +52,7 @@ import math
 import heteroagg as ha
 import numpy as np
 import pytest
+from heteroagg.analysis import capture_fraction
 
 
 def runs(x_a, n_particles, strain_end, seeds):
@@ -104,7 +114,16 @@ def summary(results):
             "cluster_agg_fraction": n_cl_agg / n_cl if n_cl else math.nan,
             "n_c_by_size": coordination_by_size(results),
             "surface_excess": surface_excess(results),
-            "theta_large": angles_of_large_clusters(results)}
+            "theta_large": angles_of_large_clusters(results),
+            "a_capture_late": a_monomer_capture(results)}
+
+
+def a_monomer_capture(results, late_from=0.5):
+    """(encounters, aggregated) of A monomers with clusters (P ≥ 2) over the second half of
+    the strain (from ``late_from`` of strain_end on), the realizations pooled."""
+    end = results[0].config.strain_end
+    t = capture_fraction([r.events for r in results], [late_from * end, end * (1 + 1e-9)], "A")
+    return int(t["encounters"][0]), int(t["aggregated"][0])
 
 
 def check_contrast(s05, s85):
@@ -119,6 +138,17 @@ def check_shielding(s05, s85):
     se = math.sqrt(f05 * (1 - f05) / s05["n_cluster_encounters"]
                    + max(f85 * (1 - f85), 1e-3) / s85["n_cluster_encounters"])
     assert f05 - f85 > 3 * se, (s05, s85, se)
+
+
+def check_monomer_capture(s05, s85):
+    """Shielding per encounter: over the second half of the run, the clusters capture the A
+    monomers they meet less often at 0.85 (A-covered surfaces) than at 0.5 (mixed surfaces),
+    by more than 3 standard errors of the difference (binomial; at least 200 encounters each)."""
+    (n05, k05), (n85, k85) = s05["a_capture_late"], s85["a_capture_late"]
+    assert n05 >= 200 and n85 >= 200, (n05, n85)
+    f05, f85 = k05 / n05, k85 / n85
+    se = math.sqrt(f05 * (1 - f05) / n05 + max(f85 * (1 - f85), 1e-3) / n85)
+    assert f05 - f85 > 3 * se, (f05, f85, se)
 
 
 def check_coordination(s05, s85):
@@ -171,9 +201,12 @@ def full_size():
               for (lo, hi), v in s["n_c_by_size"].items()}
         ex = s["surface_excess"]
         scalars = {k: v for k, v in s.items()
-                   if k not in ("n_c_by_size", "surface_excess", "theta_large")}
+                   if k not in ("n_c_by_size", "surface_excess", "theta_large",
+                                "a_capture_late")}
+        n, k = s["a_capture_late"]
         print(f"\nx_A = {x_a}: {scalars}, n_c by P class (clusters, mean): {nc}, "
-              f"surface excess of A ({ex.size} clusters): {ex.mean():.4f}")
+              f"surface excess of A ({ex.size} clusters): {ex.mean():.4f}, A monomers captured "
+              f"by clusters over γ̇t ≥ 1e4: {k} of {n}")
     return s05, s85
 
 
@@ -195,6 +228,11 @@ def test_sd_dem_surface_enrichment_full_size(full_size):
 @pytest.mark.slow
 def test_sd_dem_three_particle_angle_full_size(full_size):
     check_angle(*full_size)
+
+
+@pytest.mark.slow
+def test_sd_dem_monomer_capture_full_size(full_size):
+    check_monomer_capture(*full_size)
 
 
 @pytest.mark.slow
