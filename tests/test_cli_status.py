@@ -43,21 +43,31 @@ def test_status_command(runs, capsys):
     assert cli.main(["status", str(d / "partial"), str(d / "complete")]) == 0
     out = capsys.readouterr().out
     lines = out.splitlines()
-    # a resumable run has a fifth line, the plateau projection; a complete one has not
-    assert len(lines) == 9, out
+    # a resumable run has a sixth line, the plateau projection; a complete one has not
+    assert len(lines) == 11, out
     assert "x_A = 0.7, N0 = 400, seed 4, ballistic" in lines[0]
     assert lines[1].strip().startswith(f"resumable: {partial} encounters")
-    assert lines[4].strip().startswith("if it aggregates no more: plateau onset γ̇t = ")
-    assert lines[6].strip().startswith(f"complete (strain_end): {complete.events.height} "
+    assert lines[5].strip().startswith("if it aggregates no more: plateau onset γ̇t = ")
+    assert lines[7].strip().startswith(f"complete (strain_end): {complete.events.height} "
                                        "encounters")
-    assert "of 1.5e+04 (" in lines[6] and "checkpoint written" in lines[7]
+    assert "of 1.5e+04 (" in lines[7] and "checkpoint written" in lines[8]
+    # the capture line: analysis.capture_fraction of the first and last tenth of the run
+    ev = complete.events
+    end = float(ev["strain"].max())
+    w = end / 10.0
+    t = ha.analysis.capture_fraction(ev, [0.0, w, end - w, end * (1 + 1e-12)], "A")
+    (n0, k0), (n1, k1) = (t.row(i)[2:4] for i in (0, 2))
+    assert n0 > 0 and n1 > 0
+    assert lines[10].strip() == (f"A monomers captured by clusters: {k0} of {n0} "
+                                 f"({k0 / n0:.2g}) in the first {w:.3g} of strain, {k1} of {n1} "
+                                 f"({k1 / n1:.2g}) in the last")
     assert "aggregates no more" not in out.split("complete (strain_end)")[1]
     # the growth line agrees with analysis.relative_growth_rate / plateau_onset
     ts = complete.timeseries
     rel = ha.analysis.relative_growth_rate(ts, 3000.0)[1][-1]
     assert cli.main(["status", str(d / "complete"), "--window", "3000", "--fraction", "0.5",
                      "--hold", "1000"]) == 0
-    growth = capsys.readouterr().out.splitlines()[-1].strip()
+    growth = capsys.readouterr().out.splitlines()[-2].strip()
     assert growth.startswith(f"growth of <P> over windows of 3e+03: last window {rel:.2f} of ")
     onset = ha.analysis.plateau_onset(ts, 0.5, 3000.0, hold=1000.0)
     assert growth.endswith(f"plateau from γ̇t = {onset:.4g}" if onset is not None
@@ -92,7 +102,10 @@ def test_status_of_a_run_stopped_at_its_plateau(tmp_path, capsys):
     assert res.stop_reason == "plateau"
     assert cli.main(["status", str(tmp_path)]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert len(lines) == 4, lines  # no projection line
+    assert len(lines) == 5, lines  # no projection line
+    # ballistic: every encounter aggregates; the capture line uses the run's plateau window
+    assert lines[4].strip().startswith("A monomers captured by clusters: ")
+    assert "(1) in the first 1e+03 of strain" in lines[4] and lines[4].endswith("(1) in the last")
     assert lines[1].strip().startswith(f"complete (plateau): {res.events.height} encounters")
     # the growth line uses the run's own plateau settings
     onset = ha.analysis.plateau_onset(res.timeseries, 0.7, 1000.0, hold=500.0)

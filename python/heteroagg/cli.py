@@ -297,6 +297,7 @@ def cmd_status(args: argparse.Namespace) -> int:
         print(f"  engine wall time {_hours(float(result.events['wall_time'].sum()))}; "
               f"checkpoint written {_hours(age)} ago")
         print(f"  {_growth_summary(result.timeseries, window, fraction, hold)}")
+        print(f"  {_capture_summary(result.events, window)}")
         if not (p["done"] or at_plateau):
             print(f"  {_plateau_projection(result, window, fraction, hold)}")
     return rc
@@ -346,6 +347,31 @@ def _growth_summary(ts, window: float | None, fraction: float, hold: float) -> s
              else f"no plateau (rate ≤ {fraction:g} of peak{f', held {hold:.3g}' if hold else ''})")
     return (f"growth of <P> over windows of {w:.3g}: last window {last:.2f} of the peak rate; "
             f"{where}")
+
+
+def _capture_summary(events, window: float | None) -> str:
+    """One line on the shielding per encounter: the fraction of the A monomers met by clusters
+    that they captured (:func:`heteroagg.analysis.capture_fraction`), in the first and the last
+    window of strain (default a tenth of the run)."""
+    from heteroagg.analysis import capture_fraction, default_window
+
+    if events.height == 0:
+        return "A monomers captured by clusters: no encounters"
+    s = events["strain"]
+    end = float(s.max())
+    w = min(default_window([0.0, end]) if window is None else float(window), end)
+    if not w > 0:
+        return "A monomers captured by clusters: no strain yet"
+    t = capture_fraction(events, [0.0, w, end - w, end * (1 + 1e-12)] if end > 2 * w
+                         else [0.0, w, end * (1 + 1e-12)], "A")
+
+    def part(row):
+        n, k = row["encounters"], row["aggregated"]
+        return f"{k} of {n} ({k / n:.2g})" if n else "none met"
+
+    rows = list(t.iter_rows(named=True))
+    return (f"A monomers captured by clusters: {part(rows[0])} in the first {w:.3g} of strain, "
+            f"{part(rows[-1])} in the last")
 
 
 def add_plot_parser(sub) -> None:
