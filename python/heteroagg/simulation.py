@@ -138,11 +138,15 @@ def _core_config(config: SimulationConfig, params_dict: dict[str, Any]) -> dict[
     return d
 
 
+def _outcome_labels(codes: np.ndarray) -> np.ndarray:
+    """The engine's outcome codes (0, 1, 2) as the names of ``OUTCOMES``."""
+    return np.asarray(OUTCOMES)[codes.astype(np.intp)]
+
+
 def _tables_to_frames(tables: dict[str, dict[str, np.ndarray]]) -> dict[str, pl.DataFrame]:
     ts = pl.DataFrame(tables["timeseries"])
     ev = dict(tables["events"])
-    outcome = pl.Series("outcome", np.asarray(OUTCOMES)[ev["outcome"].astype(np.intp)],
-                        dtype=pl.Enum(OUTCOMES))
+    outcome = pl.Series("outcome", _outcome_labels(ev["outcome"]), dtype=pl.Enum(OUTCOMES))
     product = pl.Series("id_product", ev["id_product"], dtype=pl.UInt64)
     product = pl.select(pl.when(product == _NO_ID).then(None).otherwise(product)
                         .alias("id_product")).to_series()
@@ -428,7 +432,7 @@ class _PlateauStop:
         if len(ev["strain"]) == 0:
             return ""
         events = {"strain": ev["strain"], "wall_time": ev["wall_time"],
-                  "outcome": np.asarray(OUTCOMES)[ev["outcome"].astype(np.intp)]}
+                  "outcome": _outcome_labels(ev["outcome"])}
         c = self.config
         eta = plateau_eta(tables["timeseries"], events, c.plateau_fraction, c.plateau_window,
                           c.plateau_hold)
