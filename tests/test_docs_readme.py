@@ -72,8 +72,8 @@ def test_readme_examples_run(session):
     ns, cwd = session
     res, same = ns["res"], ns["same"]
     # the first block's objects are what its comments say they are
-    assert 0.0 <= ns["m"].efficiency <= 1.44 and (cwd / "map.parquet").is_file()
-    assert 0.0 < ns["ha"].efficiency_ab(ns["phys"], grid=6) <= 1.44
+    assert 0.0 <= ns["m"].efficiency <= 1.2**3 and (cwd / "map.parquet").is_file()
+    assert 0.0 < ns["ha"].efficiency_ab(ns["phys"], grid=6) <= 1.2**3  # ζ³: the whole disk
     assert same.timeseries.height > 0 and (cwd / "run_085").is_dir()
     assert len(ns["runs"]) == 2 and {r.config.seed for r in ns["runs"]} == {0, 1}
     assert res.stop_reason in ("plateau", "strain_end")
