@@ -51,7 +51,7 @@ def _fake_map(pa, pb, radius):
 
 @pytest.mark.parametrize("name", ["monomer_decay", "mean_size", "size_classes", "gallery",
                                   "surface", "surface_accessible", "coordination", "angle",
-                                  "anisotropy"])
+                                  "anisotropy", "mass_radius"])
 def test_figures_write_png(results, name, tmp_path):
     hetero, _ = plots.split_homoaggregation(results)
     draw = {
@@ -65,6 +65,7 @@ def test_figures_write_png(results, name, tmp_path):
         "coordination": lambda: plots.plot_coordination(results),
         "angle": lambda: plots.plot_three_particle_angle(results),
         "anisotropy": lambda: plots.plot_shape_anisotropy(results),
+        "mass_radius": lambda: plots.plot_mass_radius(results, p_min=5),
     }[name]
     _png(draw(), tmp_path / f"{name}.png")
 
@@ -163,7 +164,7 @@ def test_load_runs_and_write_figures(results, tmp_path):
     assert written["fig3_efficiency"] == []
     for name in ("fig2_potentials", "fig4_monomer_decay", "fig5_mean_size",
                  "fig6_size_classes", "fig7_clusters", "fig8_surface_composition",
-                 "fig9_coordination", "fig10_three_particle_angle"):
+                 "fig9_coordination", "fig10_three_particle_angle", "mass_radius"):
         assert len(written[name]) == 1 and written[name][0].stat().st_size > 2000, name
     with pytest.raises(ValueError, match="runs"):
         plots.load_runs(tmp_path / "missing")
@@ -173,3 +174,26 @@ def test_public_place():
     for name in ("plot_pair_potentials", "plot_monomer_decay", "plot_cluster_3d",
                  "plot_cluster_projection", "plot_coordination", "write_figures"):
         assert name in plots.__all__ and callable(getattr(plots, name))
+
+
+def test_mass_radius_fit_is_fractal_dimension(results):
+    from heteroagg.analysis import fractal_dimension
+    from heteroagg.plots_mc import group_results
+
+    hetero, _ = plots.split_homoaggregation(results)
+    ax = plots.plot_mass_radius(hetero, p_min=5)
+    labels = [ln.get_label() for ln in ax.lines if ln.get_label().startswith("d_f")]
+    groups = group_results(hetero)
+    expected = []
+    for rs in groups.values():
+        tables = [r.clusters for r in rs]
+        if sum(int((t.sort("snapshot").group_by("id").last()["size"] >= 5).sum())
+               for t in tables) >= 3:
+            f = fractal_dimension(tables, 5)
+            expected.append(f"d_f = {f.d_f:.2f} ± {f.d_f_error:.2f} (P ≥ 5, {f.clusters} "
+                            f"clusters, R² = {f.r_squared:.2f})")
+    assert expected and labels == expected
+    # every aggregate once: the dots are the last appearances of all clusters of the group
+    dots = [ln for ln in ax.lines if ln.get_linestyle() == "None"]
+    n_last = [sum(r.clusters["id"].n_unique() for r in rs) for rs in groups.values()]
+    assert [ln.get_xdata().size for ln in dots] == n_last

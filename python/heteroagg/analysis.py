@@ -15,6 +15,7 @@ parallel with one random stream per orientation, so results do not depend on the
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -34,6 +35,8 @@ __all__ = [
     "PlateauEta",
     "plateau_eta",
     "capture_fraction",
+    "FractalFit",
+    "fractal_dimension",
     "growth_rate",
     "plateau_onset",
     "SurfaceCounts",
@@ -819,3 +822,80 @@ def capture_fraction(events, bins, partner: str = "A", z: float = 1.96,
     return pl.DataFrame({"strain_lo": edges[:-1], "strain_hi": edges[1:],
                          "encounters": n.astype(np.int64), "aggregated": hits.astype(np.int64),
                          "fraction": frac, "low": low, "high": high})
+
+
+class FractalFit(NamedTuple):
+    """Result of :func:`fractal_dimension`: P = k_f (R_g/a)^d_f."""
+
+    d_f: float
+    """Mass fractal dimension: 1 / the least-squares slope of ln(R_g/a) against ln P."""
+    d_f_error: float
+    """Its standard error (that of the slope, by the delta method; NaN for 2 clusters)."""
+    k_f: float
+    """Prefactor exp(intercept)."""
+    clusters: int
+    """Clusters in the fit."""
+    p_range: tuple[int, int]
+    """Smallest and largest P fitted."""
+    r_squared: float
+    """Coefficient of determination of the fit. Well below 1 (a narrow range of P against the
+    scatter of shapes at each P) the slope is ill-determined: regressing ln P on ln R_g
+    instead would give d_f smaller by the factor r_squared."""
+
+
+def fractal_dimension(clusters, p_min: int = 10, p_max: int | None = None,
+                      last_only: bool = True,
+                      include_sphere_inertia: bool = True) -> FractalFit:
+    """Mass fractal dimension of a population's clusters, P = k_f (R_g/a)^d_f: the
+    least-squares fit of ln(R_g/a) = (ln P − ln k_f)/d_f over the clusters with
+    p_min ≤ P ≤ p_max. (The paper could not determine it: its clusters were too small.)
+
+    ``clusters``: a clusters table (columns ``size``, ``r_g`` in radii, and ``snapshot``,
+    ``id``), or a list of them (realizations, pooled). With ``last_only`` each aggregate enters
+    once, at its last snapshot (its latest, most restructured state), so the long-lived large
+    clusters are not counted once per snapshot. R_g is the table's, which includes each
+    sphere's own (3/5)a² (``include_sphere_inertia=False`` takes it out: the R_g of the
+    centres): at small P that term lifts R_g, so d_f should be read from clusters of ten or
+    more particles. Raises ``ValueError`` with fewer than 2 clusters, or when their sizes do
+    not differ.
+    """
+    p_min = _count(p_min, "p_min")
+    if p_max is not None and _count(p_max, "p_max") < p_min:
+        raise ValueError(f"p_max: must be ≥ p_min = {p_min}, got {p_max}")
+    tables = list(clusters) if isinstance(clusters, (list, tuple)) else [clusters]
+    sizes, radii = [], []
+    for t in tables:
+        try:
+            frame = t if isinstance(t, pl.DataFrame) else pl.DataFrame(dict(t))
+            if last_only and frame.height:
+                frame = frame.sort("snapshot").group_by("id", maintain_order=True).last()
+            sizes.append(frame["size"].to_numpy().astype(float))
+            radii.append(frame["r_g"].to_numpy().astype(float))
+        except (KeyError, pl.exceptions.ColumnNotFoundError) as exc:
+            raise ValueError(f"clusters: missing column {exc}") from exc
+    p = np.concatenate(sizes) if sizes else np.zeros(0)
+    r = np.concatenate(radii) if radii else np.zeros(0)
+    keep = (p >= p_min) & (True if p_max is None else p <= p_max)
+    p, r = p[keep], r[keep]
+    if not include_sphere_inertia:
+        r = np.sqrt(np.maximum(r * r - 0.6, 0.0))
+    if p.size < 2:
+        raise ValueError(f"clusters: {p.size} cluster(s) with P ≥ {p_min}; at least 2 needed")
+    if not np.all(r > 0) or not np.all(np.isfinite(r)):
+        raise ValueError("clusters: r_g must be finite and > 0")
+    # P is exact and R_g scatters at a given P, so R_g is regressed on P (regressing P on R_g
+    # would attenuate the slope by that scatter): ln R_g = ln P / d_f − ln k_f / d_f.
+    x, y = np.log(p), np.log(r)
+    sxx = float(np.sum((x - x.mean()) ** 2))
+    if not sxx > 0:
+        raise ValueError("clusters: their sizes do not differ; no slope to fit")
+    beta = float(np.sum((x - x.mean()) * (y - y.mean())) / sxx)
+    if not beta > 0:
+        raise ValueError(f"clusters: R_g does not grow with P (slope {beta:.3g})")
+    alpha = float(y.mean() - beta * x.mean())
+    res = y - (alpha + beta * x)
+    se_beta = float(np.sqrt(np.sum(res**2) / (p.size - 2) / sxx)) if p.size > 2 else math.nan
+    syy = float(np.sum((y - y.mean()) ** 2))
+    r2 = 1.0 - float(np.sum(res**2)) / syy if syy > 0 else 1.0
+    return FractalFit(1.0 / beta, se_beta / beta**2, float(np.exp(-alpha / beta)),
+                      int(p.size), (int(p.min()), int(p.max())), r2)

@@ -32,6 +32,7 @@ __all__ = [
     "plot_coordination",
     "plot_efficiency_curves",
     "plot_efficiency_maps",
+    "plot_mass_radius",
     "plot_shape_anisotropy",
     "plot_surface_composition",
     "plot_three_particle_angle",
@@ -426,6 +427,52 @@ def plot_shape_anisotropy(results: Any, ax=None, bins: Sequence[float] = DEFAULT
                         shape=True)
 
 
+def plot_mass_radius(results: Any, ax=None, p_min: int = 10):
+    """Cluster size P against R_g/a (log–log), every aggregate of P ≥ 2 once, at its last
+    snapshot, one colour per (x_A, γ̇), with the fit P = k_f (R_g/a)^d_f over P ≥ ``p_min``
+    (:func:`heteroagg.analysis.fractal_dimension`; d_f ± its standard error and R² in the
+    legend) for the groups with at least 3 such clusters. Not a figure of the paper, whose
+    clusters were too small for a fractal dimension. Returns the Axes."""
+    from heteroagg.analysis import fractal_dimension
+    from heteroagg.plots_mc import group_results
+
+    plt = _pyplot()
+    rs, _ = split_homoaggregation(results)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.5, 4.0), layout="constrained")
+    drawn = 0
+    for (x_a, rate), group in group_results(rs).items():
+        last = [r.clusters.sort("snapshot").group_by("id", maintain_order=True).last()
+                for r in group if r.clusters.height]
+        if not last:
+            continue
+        pts = pl.concat([t.select("size", "r_g") for t in last])
+        (dots,) = ax.plot(pts["r_g"].to_numpy(), pts["size"].to_numpy(), "o", ms=3, alpha=0.6,
+                          label=_group_label(x_a, rate))
+        drawn += 1
+        if int((pts["size"] >= p_min).sum()) >= 3:
+            fit = fractal_dimension(last, p_min, last_only=False)
+            p = np.geomspace(fit.p_range[0], fit.p_range[1], 20)
+            ax.plot((p / fit.k_f) ** (1 / fit.d_f), p, "-", color=dots.get_color(),
+                    label=f"d_f = {fit.d_f:.2f} ± {fit.d_f_error:.2f} (P ≥ {p_min}, "
+                          f"{fit.clusters} clusters, R² = {fit.r_squared:.2f})")
+    if drawn == 0:
+        raise ValueError("results: no cluster snapshots")
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_formatter(ScalarFormatter())
+    # R_g spans less than a decade: label its minor ticks too, not those of P
+    ax.xaxis.set_minor_formatter(ScalarFormatter())
+    ax.yaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("R_g / a")
+    ax.set_ylabel("cluster size P")
+    ax.legend(fontsize=7)
+    return ax
+
+
 # ------------------------------------------------------------------------------ all figures
 def _save(fig, out: Path, name: str, formats: Sequence[str], dpi: int) -> list[Path]:
     paths = []
@@ -439,7 +486,8 @@ def _save(fig, out: Path, name: str, formats: Sequence[str], dpi: int) -> list[P
 
 def write_figures(runs: Any, out: str | Path, *, maps: Sequence | None = None, params=None,
                   formats: Sequence[str] = ("png", "pdf"), dpi: int = 110) -> dict[str, list]:
-    """Write every figure the data allows into ``out`` (created) as ``fig<k>_<name>.<fmt>``.
+    """Write every figure the data allows into ``out`` (created) as ``fig<k>_<name>.<fmt>``,
+    and ``mass_radius.<fmt>`` (:func:`plot_mass_radius`, not in the paper).
 
     ``runs``: SimulationResults or a directory for :func:`load_runs` (its ``efficiency/``
     subdirectory also supplies the efficiency maps unless ``maps`` is given). Fig 2 is always
@@ -515,4 +563,5 @@ def write_figures(runs: Any, out: str | Path, *, maps: Sequence | None = None, p
         make("fig9_coordination", lambda: axes_fig(plot_coordination, ten))
         ten_homo = ten + [r for r in results if is_homoaggregation(r)]
         make("fig10_three_particle_angle", lambda: axes_fig(plot_three_particle_angle, ten_homo))
+        make("mass_radius", lambda: axes_fig(plot_mass_radius, ten))
     return written
