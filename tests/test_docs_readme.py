@@ -22,7 +22,7 @@ REDUCTIONS = {
         ("strain_end=1e6, stop_at_plateau=True",
          "strain_end=6000.0, stop_at_plateau=True, plateau_window=1000.0, plateau_hold=500.0"),
         ],
-    2: [],
+    2: [("fractal_dimension(res.clusters, p_min=10)", "fractal_dimension(res.clusters, p_min=2)")],
     3: [("sweep.paper_sweep()",
          "sweep.paper_sweep(strain_end=200.0, n_particles=30, encounter_model='ballistic', "
          "seeds=[1])")],
