@@ -37,6 +37,7 @@ __all__ = [
     "capture_fraction",
     "FractalFit",
     "fractal_dimension",
+    "last_appearances",
     "growth_rate",
     "plateau_onset",
     "SurfaceCounts",
@@ -843,6 +844,13 @@ class FractalFit(NamedTuple):
     instead would give d_f smaller by the factor r_squared."""
 
 
+def last_appearances(clusters: pl.DataFrame) -> pl.DataFrame:
+    """The rows of a clusters table with each aggregate ``id`` once, at its last snapshot."""
+    if clusters.height == 0:
+        return clusters
+    return clusters.sort("snapshot").group_by("id", maintain_order=True).last()
+
+
 def fractal_dimension(clusters, p_min: int = 10, p_max: int | None = None,
                       last_only: bool = True,
                       include_sphere_inertia: bool = True) -> FractalFit:
@@ -867,8 +875,8 @@ def fractal_dimension(clusters, p_min: int = 10, p_max: int | None = None,
     for t in tables:
         try:
             frame = t if isinstance(t, pl.DataFrame) else pl.DataFrame(dict(t))
-            if last_only and frame.height:
-                frame = frame.sort("snapshot").group_by("id", maintain_order=True).last()
+            if last_only:
+                frame = last_appearances(frame)
             sizes.append(frame["size"].to_numpy().astype(float))
             radii.append(frame["r_g"].to_numpy().astype(float))
         except (KeyError, pl.exceptions.ColumnNotFoundError) as exc:

@@ -433,7 +433,7 @@ def plot_mass_radius(results: Any, ax=None, p_min: int = 10):
     (:func:`heteroagg.analysis.fractal_dimension`; d_f ± its standard error and R² in the
     legend) for the groups with at least 3 such clusters. Not a figure of the paper, whose
     clusters were too small for a fractal dimension. Returns the Axes."""
-    from heteroagg.analysis import fractal_dimension
+    from heteroagg.analysis import fractal_dimension, last_appearances
     from heteroagg.plots_mc import group_results
 
     plt = _pyplot()
@@ -442,8 +442,7 @@ def plot_mass_radius(results: Any, ax=None, p_min: int = 10):
         _, ax = plt.subplots(figsize=(5.5, 4.0), layout="constrained")
     drawn = 0
     for (x_a, rate), group in group_results(rs).items():
-        last = [r.clusters.sort("snapshot").group_by("id", maintain_order=True).last()
-                for r in group if r.clusters.height]
+        last = [last_appearances(r.clusters) for r in group if r.clusters.height]
         if not last:
             continue
         pts = pl.concat([t.select("size", "r_g") for t in last])
