@@ -105,11 +105,12 @@ def _label(key: tuple[float, float]) -> str:
     return f"x_A = {key[0]:.2f}, γ̇ = {key[1]:g} s⁻¹"
 
 
-def plot_monomer_decay(results: Any, ax=None, *, n_fit: int = 8, eta_ab: float | None = 1.0,
+def plot_monomer_decay(results: Any, ax=None, *, n_fit: int = 8, eta_ab: float | None = None,
                        inset: bool = True):
     """Paper Fig. 4: n_A/n_A0 against t (s) with least-squares lines over the first ``n_fit``
-    samples; inset: −dn_A/dt (m⁻³ s⁻¹) against x_A with eq 12 (efficiency ``eta_ab``, from the
-    efficiency map; None hides the curve). Returns the Axes."""
+    samples; inset: −dn_A/dt (m⁻³ s⁻¹) against x_A with eq 12 at efficiency ``eta_ab``
+    (e.g. :func:`heteroagg.efficiency_ab` of the runs' parameters; None, the default, draws no
+    curve rather than one at an assumed η). Returns the Axes."""
     plt = _pyplot()
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 4.5))

@@ -213,6 +213,29 @@ class SimulationResult:
         ``stop_at_plateau``, the plateau)."""
         return self.stop_reason in ("strain_end", "max_encounters", "plateau")
 
+    #: What :meth:`plot` draws: the plotting function of :mod:`heteroagg.plots` per name.
+    PLOTS = {"mean_size": "plot_mean_size", "monomer_decay": "plot_monomer_decay",
+             "size_classes": "plot_size_classes", "capture": "plot_capture_fraction",
+             "mass_radius": "plot_mass_radius", "coordination": "plot_coordination",
+             "angle": "plot_three_particle_angle", "surface": "plot_surface_composition",
+             "clusters": "plot_cluster_gallery"}
+
+    def plot(self, kind: str = "mean_size", ax=None, **kwargs: Any):
+        """Draw this realization: ``kind`` is one of :attr:`PLOTS` (⟨P⟩ against γ̇t by
+        default; paper Figs 4–10, the capture fraction and the mass–radius fit), drawn by the
+        function of :mod:`heteroagg.plots` it names, with ``kwargs`` passed on. Returns its
+        Axes (a Figure for "size_classes" and "clusters", which draw several panels)."""
+        if kind not in self.PLOTS:
+            raise ValueError(f"kind: must be one of {sorted(self.PLOTS)}, got {kind!r}")
+        from heteroagg import plots
+
+        fn = getattr(plots, self.PLOTS[kind])
+        if kind in ("size_classes", "clusters"):
+            if ax is not None:
+                raise ValueError(f"ax: {kind!r} draws a figure of several panels; no ax")
+            return fn(self, **kwargs)
+        return fn(self, ax=ax, **kwargs)
+
     def write_parquet(self, directory: str | os.PathLike[str]) -> Path:
         """Write one parquet file per table into ``directory`` (created if needed), each
         written atomically, with config, seed, params and package version in the Parquet
