@@ -43,14 +43,21 @@ def test_status_command(runs, capsys):
     assert cli.main(["status", str(d / "partial"), str(d / "complete")]) == 0
     out = capsys.readouterr().out
     lines = out.splitlines()
-    # a resumable run has a sixth line, the plateau projection; a complete one has not
-    assert len(lines) == 11, out
+    # a resumable run has two more lines, the aggregation budget and the plateau projection;
+    # a complete one has not
+    assert len(lines) == 12, out
     assert "x_A = 0.7, N0 = 400, seed 4, ballistic" in lines[0]
     assert lines[1].strip().startswith(f"resumable: {partial} encounters")
-    assert lines[5].strip().startswith("if it aggregates no more: plateau onset γ̇t = ")
-    assert lines[7].strip().startswith(f"complete (strain_end): {complete.events.height} "
+    res, _ = ha.read_checkpoint(d / "partial" / cli.CHECKPOINT_NAME)
+    b = ha.analysis.aggregation_budget(res.timeseries, res.events, 0.1, None)
+    assert lines[5].strip() == (
+        f"aggregation budget: ≤ {b.allowed:.3g} aggregations per {b.window:.3g} of strain keep "
+        f"the growth at 0.1 of its peak (<P> rises {b.step:.3g} with each); the last "
+        f"{b.window:.3g} had {b.recent}")
+    assert lines[6].strip().startswith("if it aggregates no more: plateau onset γ̇t = ")
+    assert lines[8].strip().startswith(f"complete (strain_end): {complete.events.height} "
                                        "encounters")
-    assert "of 1.5e+04 (" in lines[7] and "checkpoint written" in lines[8]
+    assert "of 1.5e+04 (" in lines[8] and "checkpoint written" in lines[9]
     # the capture line: analysis.capture_fraction of the first and last tenth of the run
     ev = complete.events
     end = float(ev["strain"].max())
@@ -58,7 +65,7 @@ def test_status_command(runs, capsys):
     t = ha.analysis.capture_fraction(ev, [0.0, w, end - w, end * (1 + 1e-12)], "A")
     (n0, k0), (n1, k1) = (t.row(i)[2:4] for i in (0, 2))
     assert n0 > 0 and n1 > 0
-    assert lines[10].strip() == (f"A monomers captured by clusters: {k0} of {n0} "
+    assert lines[11].strip() == (f"A monomers captured by clusters: {k0} of {n0} "
                                  f"({k0 / n0:.2g}) in the first {w:.3g} of strain, {k1} of {n1} "
                                  f"({k1 / n1:.2g}) in the last")
     assert "aggregates no more" not in out.split("complete (strain_end)")[1]

@@ -35,6 +35,8 @@ __all__ = [
     "PlateauEta",
     "plateau_eta",
     "capture_fraction",
+    "AggregationBudget",
+    "aggregation_budget",
     "FractalFit",
     "fractal_dimension",
     "last_appearances",
@@ -739,6 +741,53 @@ def plateau_eta(timeseries, events, fraction: float = 0.1, window: float | None 
     cost = engine_cost(events, timeseries, window) if more > 0 else None
     return PlateauEta(proj, more, cost)
 
+
+class AggregationBudget(NamedTuple):
+    """Result of :func:`aggregation_budget`."""
+
+    allowed: float
+    """Aggregation events per window that keep the growth rate at ``fraction`` of its peak."""
+    recent: int
+    """Aggregation events in the last window of the run (to its last encounter)."""
+    step: float
+    """Rise of ⟨P⟩ per aggregation event in the current population, ⟨P⟩/(n − 1)."""
+    window: float
+    """The window (strain γ̇t)."""
+
+
+def aggregation_budget(timeseries, events, fraction: float = 0.1,
+                       window: float | None = None) -> AggregationBudget:
+    """How many aggregation events per window the plateau test of :func:`plateau_onset`
+    tolerates now, against how many the run had in its last window.
+
+    An aggregation event joins two aggregates, so at N particles in n aggregates it raises
+    ⟨P⟩ = N/n by ⟨P⟩/(n − 1). Events at a steady m per window make ⟨P⟩ grow at
+    m ⟨P⟩/((n − 1) window), so the test's rate ≤ ``fraction`` × peak allows
+    m ≤ fraction · peak · window (n − 1)/⟨P⟩, with the peak over the full windows, as in
+    :func:`relative_growth_rate`. (A volume doubling doubles N and n: the events per strain
+    double and each counts half, so the budget in ⟨P⟩ is unchanged.) ``timeseries`` needs
+    strain, mean_size and n_aggregates; ``events`` strain and outcome. Raises ``ValueError``
+    if ⟨P⟩ has no full window with growth, or a single aggregate is left.
+    """
+    if not (0.0 < fraction < 1.0):
+        raise ValueError(f"fraction: must be in (0, 1), got {fraction!r}")
+    s, slope = growth_rate(timeseries, window)
+    w = _window(window, s)
+    inside = (s - w / 2 >= s[0]) & (s + w / 2 <= s[-1]) & np.isfinite(slope)
+    if not np.any(inside) or float(np.max(slope[inside])) <= 0:
+        raise ValueError(f"timeseries: no full window of {w:.3g} with growth of mean_size")
+    peak = float(np.max(slope[inside]))
+    n = int(np.asarray(timeseries["n_aggregates"])[-1])
+    p = float(np.asarray(timeseries["mean_size"])[-1])
+    if n < 2:
+        raise ValueError("timeseries: a single aggregate is left; no further aggregation")
+    step = p / (n - 1)
+    ev_s = np.asarray(events["strain"], dtype=float)
+    if ev_s.size == 0:
+        raise ValueError("events: no encounters")
+    agg = np.asarray(events["outcome"]) == "aggregated"
+    recent = int(np.sum(agg & (ev_s > ev_s[-1] - w)))
+    return AggregationBudget(fraction * peak * w / step, recent, step, w)
 
 CAPTURE_PARTNERS = ("A", "B", "cluster")
 

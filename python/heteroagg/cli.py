@@ -299,6 +299,7 @@ def cmd_status(args: argparse.Namespace) -> int:
         print(f"  {_growth_summary(result.timeseries, window, fraction, hold)}")
         print(f"  {_capture_summary(result.events, window)}")
         if not (p["done"] or at_plateau):
+            print(f"  {_budget_summary(result, window, fraction)}")
             print(f"  {_plateau_projection(result, window, fraction, hold)}")
     return rc
 
@@ -347,6 +348,20 @@ def _growth_summary(ts, window: float | None, fraction: float, hold: float) -> s
              else f"no plateau (rate ≤ {fraction:g} of peak{f', held {hold:.3g}' if hold else ''})")
     return (f"growth of <P> over windows of {w:.3g}: last window {last:.2f} of the peak rate; "
             f"{where}")
+
+
+def _budget_summary(result, window: float | None, fraction: float) -> str:
+    """One line on :func:`heteroagg.analysis.aggregation_budget`: the aggregation events per
+    window the plateau test tolerates now, against those of the last window."""
+    from heteroagg.analysis import aggregation_budget
+
+    try:
+        b = aggregation_budget(result.timeseries, result.events, fraction, window)
+    except ValueError as exc:
+        return f"aggregation budget: {exc}"
+    return (f"aggregation budget: ≤ {b.allowed:.3g} aggregations per {b.window:.3g} of strain "
+            f"keep the growth at {fraction:g} of its peak (<P> rises {b.step:.3g} with each); "
+            f"the last {b.window:.3g} had {b.recent}")
 
 
 def _capture_summary(events, window: float | None) -> str:
