@@ -12,7 +12,7 @@ tests (test_analysis_growth.py).
 import heteroagg as ha
 import pytest
 from _resume import interrupt_after_first_chunk
-from heteroagg.analysis import plateau_eta, plateau_onset
+from heteroagg.analysis import aggregation_budget, plateau_eta, plateau_onset
 from heteroagg.simulation import _PlateauStop
 from heteroagg.sweep import run_id
 
@@ -110,9 +110,12 @@ def test_progress_shows_the_plateau_projection(capsys):
     result = ha.simulation._result_from_tables(engine.tables(), STOP, sim._params_dict,
                                                "checkpoint")
     eta = plateau_eta(result.timeseries, result.events, *ARGS, hold=500.0)
+    budget = aggregation_budget(result.timeseries, result.events, *ARGS)
     text = stop.describe(engine)
     assert text.startswith(f" growth {stop.relative:.2f}×peak")
     assert f", plateau ≥ γ̇t {eta.projection.reported_at:.4g} in ≥ " in text
+    assert text.endswith(f" (aggregations per window {budget.recent}, test allows "
+                         f"{budget.allowed:.2g})")
     # the bar: the projection, not tqdm's time to strain_end
     ha.Simulation(STOP).run(progress=True)
     err = capsys.readouterr().err

@@ -434,8 +434,10 @@ class _PlateauStop:
 
     def describe(self, engine: Any = None) -> str:
         """Progress text: the last full window's growth rate relative to its peak and, given
-        the engine, the soonest the test could pass and the engine time to get there
-        (:func:`heteroagg.analysis.plateau_eta`, recomputed at most every ``ETA_EVERY`` s)."""
+        the engine, the soonest the test could pass, the engine time to get there
+        (:func:`heteroagg.analysis.plateau_eta`) and the aggregations of the last window
+        against those the test tolerates (:func:`heteroagg.analysis.aggregation_budget`);
+        recomputed at most every ``ETA_EVERY`` s."""
         if self.relative is None:
             return ""
         text = f" growth {self.relative:.2f}×peak"
@@ -448,7 +450,7 @@ class _PlateauStop:
         return text
 
     def _eta(self, engine: Any) -> str:
-        from heteroagg.analysis import plateau_eta
+        from heteroagg.analysis import aggregation_budget, plateau_eta
 
         tables = engine.tables()
         ev = tables["events"]
@@ -457,15 +459,19 @@ class _PlateauStop:
         events = {"strain": ev["strain"], "wall_time": ev["wall_time"],
                   "outcome": _outcome_labels(ev["outcome"])}
         c = self.config
-        eta = plateau_eta(tables["timeseries"], events, c.plateau_fraction, c.plateau_window,
-                          c.plateau_hold)
+        ts = tables["timeseries"]
+        eta = plateau_eta(ts, events, c.plateau_fraction, c.plateau_window, c.plateau_hold)
         if eta is None:
             return ""
         text = f", plateau ≥ γ̇t {eta.projection.reported_at:.4g}"
-        if eta.cost is None:
+        if eta.cost is not None:
+            h = eta.seconds / 3600.0
+            text += f" in ≥ {h:.2g} h" if h >= 1 else f" in ≥ {eta.seconds / 60:.2g} min"
+        try:  # the aggregations of the last window against what the test tolerates
+            b = aggregation_budget(ts, events, c.plateau_fraction, c.plateau_window)
+        except ValueError:
             return text
-        h = eta.seconds / 3600.0
-        return text + (f" in ≥ {h:.2g} h" if h >= 1 else f" in ≥ {eta.seconds / 60:.2g} min")
+        return text + f" (aggregations per window {b.recent}, test allows {b.allowed:.2g})"
 
     def announce(self) -> None:
         c = self.config
