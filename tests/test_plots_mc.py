@@ -126,3 +126,22 @@ def test_plot_capture_fraction(results):
     assert marks[0].get_xdata().tolist() == [15.0]
     with pytest.raises(ValueError, match="bins"):
         plots_mc.plot_capture_fraction(runs, bins=0)
+
+
+def test_aggregation_budget_series_and_plot(results):
+    from heteroagg.analysis import aggregation_budget
+
+    r = results[0]
+    b = plots_mc.aggregation_budget_series(r, 0.1, 500.0)
+    end = float(r.events["strain"][-1])
+    assert b["strain"][-1] == end and b.height >= 2
+    # each row is aggregation_budget of the run cut at that strain
+    e = float(b["strain"][0])
+    ref = aggregation_budget(r.timeseries.filter(pl.col("strain") <= e),
+                             r.events.filter(pl.col("strain") <= e), 0.1, 500.0)
+    assert (b["recent"][0], b["allowed"][0]) == (ref.recent, ref.allowed)
+    assert np.allclose(b["ratio"].to_numpy(), (b["recent"] / b["allowed"]).to_numpy())
+    ax = plots_mc.plot_aggregation_budget(results[:2], window=500.0)
+    assert [ln.get_ydata().size for ln in ax.lines[:2]] == [
+        plots_mc.aggregation_budget_series(x, 0.1, 500.0).height for x in results[:2]]
+    assert r.plot("budget", window=500.0).get_yscale() == "log"

@@ -20,7 +20,8 @@ def result():
 
 @pytest.mark.parametrize("kind", sorted(ha.SimulationResult.PLOTS))
 def test_every_kind_draws(result, kind):
-    out = result.plot(kind)
+    # the run is 5e3 long: the budget needs a plateau window shorter than the default 1e4
+    out = result.plot(kind, **({"window": 500.0} if kind == "budget" else {}))
     figure = out if kind in ("size_classes", "clusters") else out.figure
     assert figure.axes
     plots._pyplot().close("all")

@@ -20,6 +20,8 @@ __all__ = [
     "eq12_rate",
     "group_results",
     "monomer_decay_slopes",
+    "aggregation_budget_series",
+    "plot_aggregation_budget",
     "plot_capture_fraction",
     "plot_mean_size",
     "plot_monomer_decay",
@@ -249,3 +251,55 @@ def plot_capture_fraction(results: Any, bins: Any = 10, partners: Sequence[str] 
     ax.legend(fontsize=7)
     return ax
 
+
+
+def aggregation_budget_series(result: Any, fraction: float | None = None,
+                              window: float | None = None) -> pl.DataFrame:
+    """:func:`heteroagg.analysis.aggregation_budget` of one realization at the end of every
+    ``window`` of strain from the first full window with growth on (and at its last
+    encounter), each from the run up to that point. ``fraction`` and ``window`` default to the
+    run's plateau test (``config.plateau_fraction``, ``config.plateau_window``). Columns:
+    strain, recent (aggregation events of the window ending there), allowed,
+    ratio = recent / allowed."""
+    from heteroagg.analysis import aggregation_budget
+
+    fraction = result.config.plateau_fraction if fraction is None else fraction
+    window = result.config.plateau_window if window is None else window
+    ts, ev = result.timeseries, result.events
+    if ev.height == 0:
+        raise ValueError("results: no encounters")
+    end = float(ev["strain"][-1])
+    rows = []
+    for e in [*np.arange(window, end, window).tolist(), end]:
+        try:
+            b = aggregation_budget(ts.filter(pl.col("strain") <= e),
+                                   ev.filter(pl.col("strain") <= e), fraction, window)
+        except ValueError:
+            continue  # no full window with growth yet
+        rows.append({"strain": e, "recent": b.recent, "allowed": b.allowed,
+                     "ratio": b.recent / b.allowed})
+    if not rows:
+        raise ValueError(f"results: no full window of {window:g} with growth")
+    return pl.DataFrame(rows)
+
+
+def plot_aggregation_budget(results: Any, ax=None, fraction: float | None = None,
+                            window: float | None = None):
+    """How far each realization is from the plateau test: the aggregation events of each
+    window of strain over those the test tolerates at that point
+    (:func:`aggregation_budget_series`; defaults: each run's own plateau settings); the test
+    can pass only once the ratio stays at or below 1 (dotted line). Returns the Axes."""
+    plt = _pyplot()
+    rs = _as_list(results)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 4.0))
+    for r in rs:
+        b = aggregation_budget_series(r, fraction, window)
+        ax.plot(b["strain"].to_numpy(), b["ratio"].to_numpy(), "o-", ms=3,
+                label=f"x_A = {r.config.x_a:.2f}, seed {r.seed}")
+    ax.axhline(1.0, ls=":", color="k", lw=1)
+    ax.set_yscale("log")
+    ax.set_xlabel("γ̇t")
+    ax.set_ylabel("aggregations per window / allowed by the plateau test")
+    ax.legend(fontsize=7)
+    return ax
