@@ -145,3 +145,15 @@ def test_aggregation_budget_series_and_plot(results):
     assert [ln.get_ydata().size for ln in ax.lines[:2]] == [
         plots_mc.aggregation_budget_series(x, 0.1, 500.0).height for x in results[:2]]
     assert r.plot("budget", window=500.0).get_yscale() == "log"
+
+
+def test_plot_capture_by_surface(results):
+    from heteroagg.analysis import capture_by_surface
+
+    groups = plots_mc.group_results(results)
+    ax = plots_mc.plot_capture_by_surface(results, bins=[0.0, 0.3, 0.6, 1.0], min_encounters=1)
+    assert len(ax.containers) == len(groups)
+    for bar, rs in zip(ax.containers, groups.values(), strict=True):
+        t = capture_by_surface(rs, [0.0, 0.3, 0.6, 1.0])
+        want = t.filter(t["aggregated"] > 0)["fraction"].to_list()
+        assert bar[0].get_ydata().tolist() == want and want  # ballistic: all 1

@@ -35,6 +35,7 @@ __all__ = [
     "PlateauEta",
     "plateau_eta",
     "capture_fraction",
+    "capture_by_surface",
     "AggregationBudget",
     "aggregation_budget",
     "FractalFit",
@@ -956,3 +957,66 @@ def fractal_dimension(clusters, p_min: int = 10, p_max: int | None = None,
     r2 = 1.0 - float(np.sum(res**2)) / syy if syy > 0 else 1.0
     return FractalFit(1.0 / beta, se_beta / beta**2, float(np.exp(-alpha / beta)),
                       int(p.size), (int(p.min()), int(p.max())), r2)
+
+
+def capture_by_surface(results, bins=(0.0, 0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 1.0),
+                       column: str = "phi_a_accessible", z: float = 1.96) -> pl.DataFrame:
+    """The shielding mechanism per encounter: the fraction of encounters of an A monomer with a
+    cluster that aggregated, against the B fraction of that cluster's surface,
+    1 − ``column`` (``"phi_a_accessible"``: the surface a probe sphere can reach, or
+    ``"phi_a"``: the paper's darts).
+
+    Each encounter takes the surface of its cluster from the cluster's latest snapshot before
+    it (clusters table), and only if the cluster has not grown since (same id and size, so the
+    same particles; it may have restructured). ``results``: a SimulationResult or a list of
+    them (pooled). ``bins``: increasing edges of the exposed B fraction in [0, 1] (an encounter
+    falls in [lo, hi); the last bin includes 1). Returns a polars DataFrame, one row per bin:
+    b_lo, b_hi, encounters, aggregated, fraction, low, high (Wilson interval at ``z``) and
+    mean_size (the mean P of those clusters, since larger clusters are met over larger disks
+    and sit at lower B fractions)."""
+    z = _real("z", z, 0.0)
+    edges = np.asarray(bins, dtype=float)
+    if edges.ndim != 1 or edges.size < 2 or np.any(np.diff(edges) <= 0) or edges[0] < 0 or (
+            edges[-1] > 1):
+        raise ValueError("bins: needs at least 2 increasing edges in [0, 1]")
+    rs = list(results) if isinstance(results, (list, tuple)) else [results]
+    if not rs:
+        raise ValueError("results: an empty list")
+    frames = []
+    for r in rs:
+        ev, cl = r.events, r.clusters
+        if column not in cl.columns:
+            raise ValueError(f"column: the clusters table has no {column!r}")
+        mono_i = (pl.col("size_i") == 1) & (pl.col("n_a_i") == 1) & (pl.col("size_j") >= 2)
+        mono_j = (pl.col("size_j") == 1) & (pl.col("n_a_j") == 1) & (pl.col("size_i") >= 2)
+        a = ev.filter(mono_i | mono_j).select(
+            pl.col("encounter"),
+            pl.when(mono_i).then(pl.col("id_j")).otherwise(pl.col("id_i")).alias("cid"),
+            pl.when(mono_i).then(pl.col("size_j")).otherwise(pl.col("size_i")).alias("P"),
+            (pl.col("outcome") == "aggregated").alias("hit")).sort("encounter")
+        snap = cl.select(pl.col("id").cast(a.schema["cid"]).alias("cid"),
+                         pl.col("encounter").alias("snapshot_encounter"),
+                         pl.col("size").cast(a.schema["P"]).alias("P_snapshot"),
+                         pl.col(column).alias("phi")).sort("snapshot_encounter")
+        # events count from 0 and a snapshot's ``encounter`` is the number of encounters done:
+        # event k comes after the snapshots with encounter ≤ k
+        j = a.join_asof(snap, left_on="encounter", right_on="snapshot_encounter", by="cid",
+                        strategy="backward", check_sortedness=False)
+        frames.append(j.filter(pl.col("phi").is_not_null() & pl.col("phi").is_not_nan()
+                               & (pl.col("P_snapshot") == pl.col("P")))
+                      .select("P", "hit", (1.0 - pl.col("phi")).alias("b")))
+    d = pl.concat(frames)
+    b = d["b"].to_numpy()
+    k = np.searchsorted(edges, b, side="right") - 1
+    k = np.where(b == edges[-1], edges.size - 2, k)  # the last bin includes its upper edge
+    inside = (k >= 0) & (k < edges.size - 1)
+    m = edges.size - 1
+    n = np.bincount(k[inside], minlength=m).astype(float)
+    hits = np.bincount(k[inside], weights=d["hit"].to_numpy()[inside].astype(float), minlength=m)
+    psum = np.bincount(k[inside], weights=d["P"].to_numpy()[inside].astype(float), minlength=m)
+    low, high = _wilson(hits, n, z)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        frac, mean_p = hits / n, psum / n
+    return pl.DataFrame({"b_lo": edges[:-1], "b_hi": edges[1:],
+                         "encounters": n.astype(np.int64), "aggregated": hits.astype(np.int64),
+                         "fraction": frac, "low": low, "high": high, "mean_size": mean_p})

@@ -22,6 +22,7 @@ __all__ = [
     "monomer_decay_slopes",
     "aggregation_budget_series",
     "plot_aggregation_budget",
+    "plot_capture_by_surface",
     "plot_capture_fraction",
     "plot_mean_size",
     "plot_monomer_decay",
@@ -301,5 +302,39 @@ def plot_aggregation_budget(results: Any, ax=None, fraction: float | None = None
     ax.set_yscale("log")
     ax.set_xlabel("γ̇t")
     ax.set_ylabel("aggregations per window / allowed by the plateau test")
+    ax.legend(fontsize=7)
+    return ax
+
+
+def plot_capture_by_surface(results: Any, ax=None, bins: Any = (0.0, 0.02, 0.05, 0.1, 0.2,
+                            0.35, 0.5, 1.0), column: str = "phi_a_accessible",
+                            min_encounters: int = 20):
+    """The shielding mechanism: the fraction of A monomers a cluster captures against the B
+    fraction of its surface (:func:`heteroagg.analysis.capture_by_surface`), the realizations
+    of each (x_A, γ̇) pooled, 95 % Wilson intervals, log–log; bins with fewer than
+    ``min_encounters`` encounters are left out, and one in which none aggregated is drawn as
+    ▽ at its upper bound. Returns the Axes."""
+    from heteroagg.analysis import capture_by_surface
+
+    plt = _pyplot()
+    rs = _as_list(results)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.5, 4.0))
+    for key, group in group_results(rs).items():
+        t = capture_by_surface(group, bins, column)
+        mid = np.sqrt(np.maximum(t["b_lo"].to_numpy(), 1e-3) * t["b_hi"].to_numpy())
+        n, k = t["encounters"].to_numpy(), t["aggregated"].to_numpy()
+        f, lo, hi = (t[c].to_numpy() for c in ("fraction", "low", "high"))
+        some = (k > 0) & (n >= min_encounters)
+        bar = ax.errorbar(mid[some], f[some], yerr=(f[some] - lo[some], hi[some] - f[some]),
+                          fmt="o-", ms=4, capsize=2, label=_label(key))
+        none = (k == 0) & (n >= max(min_encounters, 1))
+        if np.any(none):
+            ax.plot(mid[none], hi[none], "v", mfc="none", color=bar[0].get_color(), ms=5)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    which = "probe-accessible" if column == "phi_a_accessible" else "paper's darts"
+    ax.set_xlabel(f"B fraction of the cluster surface ({which})")
+    ax.set_ylabel("A monomers captured per encounter")
     ax.legend(fontsize=7)
     return ax

@@ -218,7 +218,8 @@ class SimulationResult:
              "size_classes": "plot_size_classes", "capture": "plot_capture_fraction",
              "mass_radius": "plot_mass_radius", "coordination": "plot_coordination",
              "angle": "plot_three_particle_angle", "surface": "plot_surface_composition",
-             "clusters": "plot_cluster_gallery", "budget": "plot_aggregation_budget"}
+             "clusters": "plot_cluster_gallery", "budget": "plot_aggregation_budget",
+             "capture_surface": "plot_capture_by_surface"}
 
     def plot(self, kind: str = "mean_size", ax=None, **kwargs: Any):
         """Draw this realization: ``kind`` is one of :attr:`PLOTS` (⟨P⟩ against γ̇t by
