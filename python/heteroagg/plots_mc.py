@@ -215,6 +215,22 @@ def plot_size_classes(results: Any, axes: Sequence | None = None):
 _PARTNER_LABEL = {"A": "A monomer", "B": "B monomer", "cluster": "cluster"}
 
 
+def _draw_fractions(ax, x, table: pl.DataFrame, fmt: str, label: str,
+                    min_encounters: int = 1) -> None:
+    """Binomial fractions of a table (encounters, aggregated, fraction, low, high) at ``x``:
+    points with their interval where some aggregated, ▽ at the upper bound where none did;
+    bins with fewer than ``min_encounters`` encounters are left out."""
+    n, k = table["encounters"].to_numpy(), table["aggregated"].to_numpy()
+    f, lo, hi = (table[c].to_numpy() for c in ("fraction", "low", "high"))
+    enough = n >= max(min_encounters, 1)
+    some = (k > 0) & enough
+    bar = ax.errorbar(x[some], f[some], yerr=(f[some] - lo[some], hi[some] - f[some]), fmt=fmt,
+                      ms=4, capsize=2, label=label)
+    none = (k == 0) & enough
+    if np.any(none):
+        ax.plot(x[none], hi[none], "v", mfc="none", color=bar[0].get_color(), ms=5)
+
+
 def plot_capture_fraction(results: Any, bins: Any = 10, partners: Sequence[str] = ("A",
                           "cluster"), ax=None):
     """The shielding per encounter: the aggregated fraction of cluster encounters with each
@@ -236,16 +252,9 @@ def plot_capture_fraction(results: Any, bins: Any = 10, partners: Sequence[str] 
     for key, group in group_results(rs).items():
         for partner, marker in zip(partners, "osd^", strict=False):
             pooled = capture_fraction([r.events for r in group], bins, partner)
-            n, k = pooled["encounters"].to_numpy(), pooled["aggregated"].to_numpy()
             mid = 0.5 * (pooled["strain_lo"].to_numpy() + pooled["strain_hi"].to_numpy())
-            f, lo, hi = (pooled[c].to_numpy() for c in ("fraction", "low", "high"))
-            some = k > 0
-            bar = ax.errorbar(mid[some], f[some], yerr=(f[some] - lo[some], hi[some] - f[some]),
-                              fmt=marker, ms=4, capsize=2,
-                              label=f"{_label(key)}, with {_PARTNER_LABEL[partner]}")
-            none = (k == 0) & (n > 0)
-            if np.any(none):
-                ax.plot(mid[none], hi[none], "v", mfc="none", color=bar[0].get_color(), ms=5)
+            _draw_fractions(ax, mid, pooled, marker,
+                            f"{_label(key)}, with {_PARTNER_LABEL[partner]}")
     ax.set_yscale("log")
     ax.set_xlabel("γ̇t")
     ax.set_ylabel("aggregated fraction of cluster encounters")
@@ -323,14 +332,7 @@ def plot_capture_by_surface(results: Any, ax=None, bins: Any = (0.0, 0.02, 0.05,
     for key, group in group_results(rs).items():
         t = capture_by_surface(group, bins, column)
         mid = np.sqrt(np.maximum(t["b_lo"].to_numpy(), 1e-3) * t["b_hi"].to_numpy())
-        n, k = t["encounters"].to_numpy(), t["aggregated"].to_numpy()
-        f, lo, hi = (t[c].to_numpy() for c in ("fraction", "low", "high"))
-        some = (k > 0) & (n >= min_encounters)
-        bar = ax.errorbar(mid[some], f[some], yerr=(f[some] - lo[some], hi[some] - f[some]),
-                          fmt="o-", ms=4, capsize=2, label=_label(key))
-        none = (k == 0) & (n >= max(min_encounters, 1))
-        if np.any(none):
-            ax.plot(mid[none], hi[none], "v", mfc="none", color=bar[0].get_color(), ms=5)
+        _draw_fractions(ax, mid, t, "o-", _label(key), min_encounters)
     ax.set_xscale("log")
     ax.set_yscale("log")
     which = "probe-accessible" if column == "phi_a_accessible" else "paper's darts"
