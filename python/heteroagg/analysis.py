@@ -571,12 +571,21 @@ def relative_growth_rate(timeseries, window: float | None = None,
     past neither end of the run), divided by its maximum: (window centres γ̇t, rate / peak).
     Empty arrays if no full window exists or ⟨P⟩ never grows. The last value says how close
     a run is to its plateau."""
+    s, rate, peak = _full_window_rates(timeseries, window, column)
+    if peak is None:
+        return np.array([]), np.array([])
+    return s, rate / peak
+
+
+def _full_window_rates(timeseries, window: float | None, column: str = "mean_size"):
+    """The growth rates of :func:`growth_rate` over the full windows (centres, rates) and
+    their peak, or None as the peak if there is no full window with growth."""
     s, slope = growth_rate(timeseries, window, column)
     w = _window(window, s)
     inside = (s - w / 2 >= s[0]) & (s + w / 2 <= s[-1]) & np.isfinite(slope)
     if not np.any(inside) or float(np.max(slope[inside])) <= 0:
-        return np.array([]), np.array([])
-    return s[inside], slope[inside] / float(np.max(slope[inside]))
+        return s[inside], slope[inside], None
+    return s[inside], slope[inside], float(np.max(slope[inside]))
 
 
 def plateau_onset(timeseries, fraction: float = 0.1, window: float | None = None,
@@ -772,12 +781,10 @@ def aggregation_budget(timeseries, events, fraction: float = 0.1,
     """
     if not (0.0 < fraction < 1.0):
         raise ValueError(f"fraction: must be in (0, 1), got {fraction!r}")
-    s, slope = growth_rate(timeseries, window)
-    w = _window(window, s)
-    inside = (s - w / 2 >= s[0]) & (s + w / 2 <= s[-1]) & np.isfinite(slope)
-    if not np.any(inside) or float(np.max(slope[inside])) <= 0:
+    _, _, peak = _full_window_rates(timeseries, window)
+    w = _window(window, np.asarray(timeseries["strain"], dtype=float))
+    if peak is None:
         raise ValueError(f"timeseries: no full window of {w:.3g} with growth of mean_size")
-    peak = float(np.max(slope[inside]))
     n = int(np.asarray(timeseries["n_aggregates"])[-1])
     p = float(np.asarray(timeseries["mean_size"])[-1])
     if n < 2:
@@ -804,6 +811,15 @@ def _wilson(k: np.ndarray, n: np.ndarray, z: float) -> tuple[np.ndarray, np.ndar
     low = np.where(k == 0, 0.0, np.maximum(c - r, 0.0))
     high = np.where(k == n, 1.0, np.minimum(c + r, 1.0))
     return np.where(n > 0, low, np.nan), np.where(n > 0, high, np.nan)
+
+
+def _monomer_with_cluster(size_i, a_i, size_j, a_j, kind: str = "A"):
+    """Masks of the encounters in which side i (resp. j) is a monomer of ``kind`` ("A" or
+    "B") and the other side a cluster (P ≥ 2)."""
+    n_a = 1 if kind == "A" else 0
+    size_i, a_i, size_j, a_j = (np.asarray(v) for v in (size_i, a_i, size_j, a_j))
+    return ((size_i == 1) & (a_i == n_a) & (size_j >= 2),
+            (size_j == 1) & (a_j == n_a) & (size_i >= 2))
 
 
 def capture_fraction(events, bins, partner: str = "A", z: float = 1.96,
@@ -855,13 +871,8 @@ def capture_fraction(events, bins, partner: str = "A", z: float = 1.96,
     if partner == "cluster":
         keep = (size_i >= 2) & (size_j >= 2) & in_sizes
     else:
-        n_a = 1 if partner == "A" else 0
-
-        def monomer(size, a):
-            return (size == 1) & (a == n_a)
-
-        keep = ((monomer(size_i, a_i) & (size_j >= 2)) | (monomer(size_j, a_j) & (size_i >= 2))
-                ) & in_sizes
+        mono_i, mono_j = _monomer_with_cluster(size_i, a_i, size_j, a_j, partner)
+        keep = (mono_i | mono_j) & in_sizes
     k = np.searchsorted(edges, s[keep], side="right") - 1
     inside = (k >= 0) & (k < edges.size - 1)
     n = np.bincount(k[inside], minlength=edges.size - 1).astype(float)
@@ -987,13 +998,17 @@ def capture_by_surface(results, bins=(0.0, 0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 1.0)
         ev, cl = r.events, r.clusters
         if column not in cl.columns:
             raise ValueError(f"column: the clusters table has no {column!r}")
-        mono_i = (pl.col("size_i") == 1) & (pl.col("n_a_i") == 1) & (pl.col("size_j") >= 2)
-        mono_j = (pl.col("size_j") == 1) & (pl.col("n_a_j") == 1) & (pl.col("size_i") >= 2)
-        a = ev.filter(mono_i | mono_j).select(
-            pl.col("encounter"),
-            pl.when(mono_i).then(pl.col("id_j")).otherwise(pl.col("id_i")).alias("cid"),
-            pl.when(mono_i).then(pl.col("size_j")).otherwise(pl.col("size_i")).alias("P"),
-            (pl.col("outcome") == "aggregated").alias("hit")).sort("encounter")
+        mono_i, mono_j = _monomer_with_cluster(ev["size_i"], ev["n_a_i"], ev["size_j"],
+                                               ev["n_a_j"])
+        keep = mono_i | mono_j
+        at_i = mono_i[keep]  # the monomer is side i, so the cluster is side j
+        cluster = {c: np.where(at_i, ev[f"{c}_j"].to_numpy()[keep],
+                               ev[f"{c}_i"].to_numpy()[keep]).astype(np.uint64)
+                   for c in ("id", "size")}
+        a = pl.DataFrame({"encounter": ev["encounter"].to_numpy()[keep],
+                          "cid": cluster["id"], "P": cluster["size"],
+                          "hit": ev["outcome"].to_numpy()[keep] == "aggregated"}
+                         ).sort("encounter")
         snap = cl.select(pl.col("id").cast(a.schema["cid"]).alias("cid"),
                          pl.col("encounter").alias("snapshot_encounter"),
                          pl.col("size").cast(a.schema["P"]).alias("P_snapshot"),
