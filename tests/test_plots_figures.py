@@ -177,7 +177,7 @@ def test_public_place():
 
 
 def test_mass_radius_fit_is_fractal_dimension(results):
-    from heteroagg.analysis import fractal_dimension
+    from heteroagg.analysis import fractal_dimension, last_appearances
     from heteroagg.plots_mc import group_results
 
     hetero, _ = plots.split_homoaggregation(results)
@@ -187,7 +187,7 @@ def test_mass_radius_fit_is_fractal_dimension(results):
     expected = []
     for rs in groups.values():
         tables = [r.clusters for r in rs]
-        if sum(int((t.sort("snapshot").group_by("id").last()["size"] >= 5).sum())
+        if sum(int((last_appearances(t)["size"] >= 5).sum())
                for t in tables) >= 3:
             f = fractal_dimension(tables, 5)
             expected.append(f"d_f = {f.d_f:.2f} ± {f.d_f_error:.2f} (P ≥ 5, {f.clusters} "

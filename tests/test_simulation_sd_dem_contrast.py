@@ -53,6 +53,7 @@ import heteroagg as ha
 import numpy as np
 import pytest
 from heteroagg.analysis import capture_fraction
+from heteroagg.analysis import last_appearances as analysis_last_appearances
 
 
 def runs(x_a, n_particles, strain_end, seeds):
@@ -67,7 +68,7 @@ P_CLASSES = ((3, 4), (5, 8), (9, 16))
 
 def last_appearances(results):
     """Per realization, its snapshot clusters with each id once, at its last snapshot."""
-    return [r.clusters.sort("snapshot").group_by("id").last() for r in results]
+    return [analysis_last_appearances(r.clusters) for r in results]
 
 
 def coordination_by_size(results):
