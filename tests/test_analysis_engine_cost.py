@@ -7,7 +7,7 @@ import numpy as np
 import polars as pl
 import pytest
 from heteroagg import cli
-from heteroagg.analysis import earliest_plateau, engine_cost, plateau_eta
+from heteroagg.analysis import earliest_plateau, engine_cost, engine_seconds, plateau_eta
 
 
 def _events(outcomes, walls, spacing=1.0):
@@ -29,6 +29,30 @@ def test_cost_since_the_last_aggregation():
     assert c.basis == "population"
     assert c.since == 60.0 and c.encounters == 40
     assert c.seconds_per_strain == pytest.approx(3.0, rel=1e-15)
+
+
+def test_cpu_time_is_the_engine_time_where_recorded():
+    # A paused encounter: 100 s of wall time, 3 s of CPU time. The first 60 encounters come from
+    # an old checkpoint without CPU times (NaN) and count their wall time.
+    ev = _run()
+    cpu = np.r_[np.full(60, np.nan), np.full(40, 3.0)]
+    wall = np.r_[np.ones(60), np.full(40, 3.0)]
+    wall[80] = 100.0
+    ev = ev.with_columns(pl.Series("wall_time", wall), pl.Series("cpu_time", cpu))
+    np.testing.assert_array_equal(engine_seconds(ev), np.r_[np.ones(60), np.full(40, 3.0)])
+    assert engine_cost(ev, window=10.0).seconds_per_strain == pytest.approx(3.0, rel=1e-15)
+    # without the column (tables of older runs), the wall time
+    np.testing.assert_array_equal(engine_seconds(ev.drop("cpu_time")), wall)
+    assert engine_seconds({"wall_time": [2.0], "cpu_time": [np.nan]}).tolist() == [2.0]
+
+
+def test_status_reports_the_engine_time_on_a_dedicated_core():
+    ev = pl.DataFrame({"wall_time": [10.0, 30.0], "cpu_time": [10.0, 10.0]})
+    assert cli._cpu_summary(ev) == (", on a dedicated core 20 s (50 % of the wall time was "
+                                    "pause or sharing)")
+    ev = pl.DataFrame({"wall_time": [10.0, 30.0], "cpu_time": [np.nan, 10.0]})
+    assert cli._cpu_summary(ev) == ", on a dedicated core 20 s (CPU time of 1 of 2 encounters)"
+    assert cli._cpu_summary(ev.drop("cpu_time")) == ""
 
 
 def test_too_few_encounters_since_the_change_use_the_last_window():

@@ -7,6 +7,7 @@ import time
 
 import heteroagg as ha
 from heteroagg import cli
+from heteroagg.simulation import without_timings
 
 
 def run_cli(*args):
@@ -103,8 +104,7 @@ def test_sigterm_writes_a_checkpoint_and_resume_completes(tmp_path):
     a, b = ha.read_results(ref), ha.read_results(out)
     for name in ("timeseries", "events", "clusters", "particles"):
         x, y = getattr(a, name), getattr(b, name)
-        if "wall_time" in x.columns:
-            x, y = x.drop("wall_time"), y.drop("wall_time")
+        x, y = without_timings(x), without_timings(y)
         assert x.equals(y), name
 
 
@@ -144,7 +144,7 @@ def test_until_plateau_new_and_resumed(tmp_path):
     assert p.returncode == 0 and p.stdout.startswith("plateau: "), p.stdout + p.stderr
     c = ha.read_results(tmp_path / "c")
     assert c.timeseries.equals(a.timeseries)
-    assert c.events.drop("wall_time").equals(a.events.drop("wall_time"))
+    assert without_timings(c.events).equals(without_timings(a.events))
 
 
 def test_plot_reads_the_newer_of_results_and_checkpoint(tmp_path):

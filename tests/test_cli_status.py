@@ -4,6 +4,7 @@ import heteroagg as ha
 import pytest
 from _resume import interrupt_after_first_chunk
 from heteroagg import cli
+from heteroagg.simulation import without_timings
 
 CFG = ha.SimulationConfig(x_a=0.7, n_particles=400, seed=4, strain_end=1.5e4,
                           encounter_model="ballistic", surface_orientations=2, surface_darts=100)
@@ -26,7 +27,7 @@ def test_read_checkpoint_gives_the_stored_state(runs):
     assert p["encounters"] == res.events.height == partial
     assert p["strain"] == res.events["strain"][-1]
     # the stored events are the first 300 of the uninterrupted run
-    assert res.events.drop("wall_time").equals(complete.events.drop("wall_time").head(300))
+    assert without_timings(res.events).equals(without_timings(complete.events).head(300))
     assert p["aggregation_events"] == (res.events["outcome"] == "aggregated").sum()
     res, p = ha.read_checkpoint(d / "complete" / cli.CHECKPOINT_NAME)
     assert res.stop_reason == p["done"] == "strain_end"
@@ -90,10 +91,11 @@ def test_status_plateau_projection(runs, capsys):
     assert proj.reported_at == proj.onset + 4000.0
     assert line.startswith(f"if it aggregates no more: plateau onset γ̇t = {proj.onset:.4g}, "
                            f"reported from γ̇t = {proj.reported_at:.4g} (")
-    # the cost: engine seconds per unit strain over the last window, times the strain to go
+    # the cost: engine (CPU) seconds per unit strain over the last window, times the strain to go
     end = p["strain"]
     ev = res.events.filter(res.events["strain"] > end - 500.0)
-    cost = float(ev["wall_time"].sum()) / 500.0
+    assert ev["cpu_time"].is_finite().all()
+    cost = float(ev["cpu_time"].sum()) / 500.0
     more = proj.reported_at - end
     assert f"{more:.3g} more strain, " in line
     assert line.endswith(f"at the {cost:.3g} s per unit strain of the last 500)")

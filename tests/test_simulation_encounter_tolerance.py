@@ -7,6 +7,7 @@ import heteroagg as ha
 import pytest
 from heteroagg import sweep
 from heteroagg.config import DEFAULT_ENCOUNTER_TOLERANCE
+from heteroagg.simulation import without_timings
 
 CFG = ha.SimulationConfig(x_a=0.5, n_particles=20, seed=3, max_encounters=4, strain_end=1e5,
                           surface_orientations=2, surface_darts=100)
@@ -44,7 +45,7 @@ def test_identity_changes_only_away_from_the_default(tmp_path):
     with pytest.raises(ValueError, match="different configuration.*model_params"):
         ha.Simulation(loose).run(checkpoint=ck, resume=True)
     res = ha.Simulation(CFG).run(checkpoint=ck, resume=True)
-    assert res.events.drop("wall_time").equals(done.events.drop("wall_time"))
+    assert without_timings(res.events).equals(without_timings(done.events))
 
 
 @pytest.mark.parametrize("bad", [0.0, -1e-4, 0.02, float("nan"), "1e-4", None])

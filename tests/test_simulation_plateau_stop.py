@@ -13,7 +13,7 @@ import heteroagg as ha
 import pytest
 from _resume import interrupt_after_first_chunk
 from heteroagg.analysis import aggregation_budget, plateau_eta, plateau_onset
-from heteroagg.simulation import _PlateauStop
+from heteroagg.simulation import _PlateauStop, without_timings
 from heteroagg.sweep import run_id
 
 BASE = ha.SimulationConfig(x_a=0.5, n_particles=400, seed=1, strain_end=1e4,
@@ -26,7 +26,7 @@ ARGS = (0.7, 1000.0)
 
 def same_run(a, b):
     assert a.timeseries.equals(b.timeseries)
-    assert a.events.drop("wall_time").equals(b.events.drop("wall_time"))
+    assert without_timings(a.events).equals(without_timings(b.events))
     assert a.clusters.equals(b.clusters) and a.particles.equals(b.particles)
 
 
@@ -50,7 +50,7 @@ def test_the_run_stops_at_the_first_sample_that_passes(full, stopped):
     n = stopped.events.height
     assert ts["encounter"][-1] == n and n % BASE.sample_every == 0
     assert ts.equals(full.timeseries.head(ts.height))
-    assert stopped.events.drop("wall_time").equals(full.events.drop("wall_time").head(n))
+    assert without_timings(stopped.events).equals(without_timings(full.events).head(n))
     # the full run passes the same test at the same sample first
     first = next(k for k in range(3, full.timeseries.height + 1)
                  if plateau_onset(full.timeseries.head(k), *ARGS, hold=500.0) is not None)

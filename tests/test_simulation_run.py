@@ -11,6 +11,7 @@ import pyarrow.parquet as pq
 import pytest
 from _resume import interrupt_after_first_chunk
 from heteroagg import Simulation, SimulationConfig
+from heteroagg.simulation import without_timings
 
 CFG = SimulationConfig(x_a=0.8, n_particles=120, seed=5, strain_end=8e3,
                        encounter_model="ballistic", sample_every=5, snapshot_every=40,
@@ -18,7 +19,7 @@ CFG = SimulationConfig(x_a=0.8, n_particles=120, seed=5, strain_end=8e3,
 
 
 def drop_wall(df):
-    return df.drop("wall_time") if "wall_time" in df.columns else df
+    return without_timings(df)
 
 
 def assert_same(a, b):
@@ -44,7 +45,7 @@ def test_tables_schema(result):
     ev = result.events
     assert ev.columns == ["encounter", "time", "strain", "id_i", "id_j", "size_i", "size_j",
                           "n_a_i", "n_b_i", "n_a_j", "n_b_j", "offset_x", "offset_y", "outcome",
-                          "id_product", "steps", "encounter_strain", "wall_time"]
+                          "id_product", "steps", "encounter_strain", "wall_time", "cpu_time"]
     assert ev["outcome"].dtype == pl.Enum(["aggregated", "missed", "timeout"])
     assert (ev["outcome"] == "aggregated").all() and ev["id_product"].null_count() == 0
     assert ((ev["n_a_i"] + ev["n_b_i"]) == ev["size_i"]).all()

@@ -6,6 +6,7 @@ import os
 import polars as pl
 import pytest
 from heteroagg.config import PhysicalParams, SimulationConfig
+from heteroagg.simulation import without_timings
 from heteroagg.sweep import TABLES, load_sweep, read_manifest, run_sweep
 
 distributed = pytest.importorskip("dask.distributed")
@@ -26,7 +27,7 @@ def _runs():
 def _dataset(out, table):
     df = load_sweep(out, table).collect()
     if table == "events":  # wall-clock time per encounter is not reproducible
-        df = df.drop("wall_time")
+        df = without_timings(df)
     return df.sort(df.columns)
 
 

@@ -7,7 +7,7 @@ from concurrent.futures import ThreadPoolExecutor
 import polars as pl
 import pytest
 from heteroagg.config import PhysicalParams
-from heteroagg.simulation import Simulation, SimulationConfig
+from heteroagg.simulation import Simulation, SimulationConfig, without_timings
 from heteroagg.sweep import (
     TABLES,
     load_sweep,
@@ -95,7 +95,7 @@ def test_hive_columns_and_content(sweep_dir):
         )
         want = getattr(direct, table)
         if table == "events":  # wall-clock time of an encounter is not reproducible
-            got, want = got.drop("wall_time"), want.drop("wall_time")
+            got, want = without_timings(got), without_timings(want)
         assert got.height > 0
         assert got.equals(want), table
     # the 50 1/s physical parameters reached the run: t = strain / γ̇

@@ -7,7 +7,7 @@ import polars as pl
 import pytest
 from heteroagg._core import McEngine
 from heteroagg.config import PhysicalParams
-from heteroagg.simulation import Simulation, SimulationConfig
+from heteroagg.simulation import Simulation, SimulationConfig, without_timings
 from heteroagg.sweep import (
     TABLES,
     checkpoint_path,
@@ -101,7 +101,7 @@ def test_interrupted_run_resumes_from_checkpoint(tmp_path):
     for t in TABLES:
         a, b = cut[t], whole[t]
         if t == "events":
-            a, b = a.drop("wall_time"), b.drop("wall_time")
+            a, b = without_timings(a), without_timings(b)
         assert a.height > 0 and a.equals(b), t
 
 

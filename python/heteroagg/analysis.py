@@ -32,6 +32,7 @@ __all__ = [
     "EngineCost",
     "earliest_plateau",
     "engine_cost",
+    "engine_seconds",
     "PlateauEta",
     "plateau_eta",
     "capture_fraction",
@@ -674,6 +675,23 @@ class EngineCost(NamedTuple):
     doubling); ``"window"``: over the last ``window`` of strain."""
 
 
+def engine_seconds(events) -> np.ndarray:
+    """Engine seconds of every encounter (s): its ``cpu_time`` where recorded, else its
+    ``wall_time``.
+
+    The CPU time of the thread that ran the encounter is its wall time less any pause of the
+    process and any sharing of its core with other work, so it is the time the encounter takes
+    on a dedicated core. Encounters from checkpoints written before the column existed have
+    NaN there and fall back to their wall time; so does a table without the column.
+    """
+    wall = np.asarray(events["wall_time"], dtype=float)
+    columns = events.columns if hasattr(events, "columns") else events.keys()
+    if "cpu_time" not in columns:
+        return wall
+    cpu = np.asarray(events["cpu_time"], dtype=float)
+    return np.where(np.isfinite(cpu), cpu, wall)
+
+
 def engine_cost(events, timeseries=None, window: float | None = None,
                 min_encounters: int = 30) -> EngineCost:
     """Engine seconds per unit strain a run is spending now, to estimate the time it still needs.
@@ -682,19 +700,21 @@ def engine_cost(events, timeseries=None, window: float | None = None,
     frequencies (eq 1) and the SD-DEM cost of each pair, which grows steeply with the sphere
     count. It changes only when the population does: at an aggregation event or a volume
     doubling (the doubled population meets twice as often per unit strain). So the estimate is
-    Σ wall_time / Δ(γ̇t) over the encounters since the last such change, up to the last
+    Σ engine seconds / Δ(γ̇t) (:func:`engine_seconds`) over the encounters since the last such
+    change, up to the last
     encounter, when there are at least ``min_encounters`` of them (basis ``"population"``: a
     ratio estimator of the cost rate the run keeps until it next aggregates). With fewer, the
     encounters of the last ``window`` of strain are used (basis ``"window"``; default a tenth
     of the run, :func:`default_window`).
 
-    ``events``: the events table (strain, outcome, wall_time); ``timeseries`` (optional): the
+    ``events``: the events table (strain, outcome, wall_time, cpu_time if recorded);
+    ``timeseries`` (optional): the
     time series, whose ``volume`` column marks the doublings (a doubling between two samples is
     dated at the later one). Raises ``ValueError`` if there are no events.
     """
     min_encounters = _count(min_encounters, "min_encounters")
     s = np.asarray(events["strain"], dtype=float)
-    wall = np.asarray(events["wall_time"], dtype=float)
+    wall = engine_seconds(events)
     if s.size == 0:
         raise ValueError("events: no encounters")
     end = float(s[-1])

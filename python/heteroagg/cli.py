@@ -260,6 +260,26 @@ def _hours(seconds: float) -> str:
     return f"{seconds:.0f} s" if seconds < 600 else f"{seconds:.0f} s ({seconds / 3600:.2g} h)"
 
 
+def _cpu_summary(events) -> str:
+    """", engine time on a dedicated core …": the CPU time of the encounters (wall time where
+    it was not recorded), with the share of pauses and core sharing in the wall time."""
+    import numpy as np
+
+    from heteroagg.analysis import engine_seconds
+
+    if "cpu_time" not in events.columns or events.height == 0:
+        return ""
+    cpu = np.asarray(events["cpu_time"], dtype=float)
+    engine = float(engine_seconds(events).sum())
+    wall = float(events["wall_time"].sum())
+    text = f", on a dedicated core {_hours(engine)}"
+    if not np.all(np.isfinite(cpu)):
+        text += f" (CPU time of {int(np.isfinite(cpu).sum())} of {cpu.size} encounters)"
+    elif wall > 0:
+        text += f" ({100 * (1 - engine / wall):.0f} % of the wall time was pause or sharing)"
+    return text
+
+
 def cmd_status(args: argparse.Namespace) -> int:
     import time
 
@@ -294,8 +314,8 @@ def cmd_status(args: argparse.Namespace) -> int:
               f"P = {p['largest']}), {p['aggregation_events']} aggregation events, "
               f"{doublings} volume doubling{'' if doublings == 1 else 's'}")
         age = time.time() - ck.stat().st_mtime
-        print(f"  engine wall time {_hours(float(result.events['wall_time'].sum()))}; "
-              f"checkpoint written {_hours(age)} ago")
+        print(f"  engine wall time {_hours(float(result.events['wall_time'].sum()))}"
+              f"{_cpu_summary(result.events)}; checkpoint written {_hours(age)} ago")
         print(f"  {_growth_summary(result.timeseries, window, fraction, hold)}")
         print(f"  {_capture_summary(result.events, window)}")
         if not (p["done"] or at_plateau):

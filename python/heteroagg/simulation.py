@@ -6,16 +6,15 @@ particle coordinates and the cluster radii (``r_outer``, ``r_g``) in the snapsho
 offsets in the events table, are in units of the primary radius a, as SPEC §4 sets up the
 encounters.
 
-Checkpoints are the engine's own checksummed binary format (no pickle), written atomically;
-a resumed run is bit-for-bit the uninterrupted one (except the informative ``wall_time``
-column of the events). The engine runs in chunks (``Simulation.chunk_events`` encounters or
-``Simulation.chunk_seconds`` of wall time, at least one encounter) with the GIL released;
-progress updates and periodic checkpoints are handled between chunks. Ctrl-C is honoured
-within one DEM step or one dart view of a snapshot analysis (the calling thread polls for
-signals every 50 ms while the engine works): the encounter in progress is discarded, the
-checkpoint holds the state after the last completed encounter, and resuming re-runs the
-discarded encounter exactly.
-"""
+Checkpoints are the engine's own checksummed binary format (no pickle), written atomically; a
+resumed run is bit-for-bit the uninterrupted one (except the informative timing columns of the
+events, :data:`TIMING_COLUMNS`; :func:`without_timings` drops them). The engine runs in chunks
+(``Simulation.chunk_events`` encounters or ``Simulation.chunk_seconds`` of wall time, at least
+one encounter) with the GIL released; progress updates and periodic checkpoints are handled
+between chunks. Ctrl-C is honoured within one DEM step or one dart view of a snapshot analysis
+(the calling thread polls for signals every 50 ms while the engine works): the encounter in
+progress is discarded, the checkpoint holds the state after the last completed encounter, and
+resuming re-runs the discarded encounter exactly. """
 
 from __future__ import annotations
 
@@ -50,15 +49,27 @@ __all__ = [
     "SimulationConfig",
     "Simulation",
     "SimulationResult",
+    "TIMING_COLUMNS",
     "read_checkpoint",
     "run_realizations",
     "snapshot_seed",
+    "without_timings",
 ]
 
 log = logging.getLogger(__name__)
 
 #: Outcome labels of the events table, by engine code 0, 1, 2.
 OUTCOMES = ("aggregated", "missed", "timeout")
+#: The informative columns of the events table that a rerun does not repeat (seconds).
+TIMING_COLUMNS = ("wall_time", "cpu_time")
+
+
+def without_timings(table: pl.DataFrame) -> pl.DataFrame:
+    """``table`` without the :data:`TIMING_COLUMNS` it has: the part of an events table that
+    the same seed and configuration repeat exactly."""
+    return table.drop(TIMING_COLUMNS, strict=False)
+
+
 #: Engine sentinel for "no product aggregate".
 _NO_ID = np.iinfo(np.uint64).max
 
@@ -174,7 +185,9 @@ class SimulationResult:
     events : one row per encounter: encounter, time (s), strain, id_i, id_j, size_i, size_j,
         n_a_i, n_b_i, n_a_j, n_b_j, offset_x, offset_y (units of a), outcome
         ("aggregated"/"missed"/"timeout"), id_product (merged id or null), steps,
-        encounter_strain, wall_time (s, not reproducible).
+        encounter_strain, wall_time (s, not reproducible), cpu_time (s: CPU time of the thread
+        that ran the encounter, its wall time less pauses and core sharing; not reproducible;
+        NaN for encounters from checkpoints of format version 2).
     clusters : snapshots every ``snapshot_every`` encounters of clusters with P ≥ 2: snapshot,
         encounter, id, size (P), n_a, n_b, r_outer, r_g (units of a), n_c_minority (mean
         contacts per B), theta_mean, theta_std (θ_ABA, degrees), n_theta (ABA triples), phi_a
@@ -458,7 +471,7 @@ class _PlateauStop:
         if len(ev["strain"]) == 0:
             return ""
         events = {"strain": ev["strain"], "wall_time": ev["wall_time"],
-                  "outcome": _outcome_labels(ev["outcome"])}
+                  "cpu_time": ev["cpu_time"], "outcome": _outcome_labels(ev["outcome"])}
         c = self.config
         ts = tables["timeseries"]
         eta = plateau_eta(ts, events, c.plateau_fraction, c.plateau_window, c.plateau_hold)

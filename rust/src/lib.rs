@@ -8,6 +8,7 @@
 //! `analysis` (§7).
 
 pub mod analysis;
+pub mod clock;
 pub mod colloid;
 pub mod dem;
 pub mod error;

@@ -94,17 +94,23 @@ fn corrupt(msg: impl Into<String>) -> HeteroaggError {
 
 impl<'a> Reader<'a> {
     /// Check the frame and return a reader over the payload.
-    pub fn open(bytes: &'a [u8], version: u32) -> Result<Self> {
+    /// Open a file whose format version lies in `versions`; checks magic, length and checksum.
+    pub fn open(bytes: &'a [u8], versions: std::ops::RangeInclusive<u32>) -> Result<Self> {
         if bytes.len() < 28 || &bytes[..8] != MAGIC {
             return Err(corrupt(
                 "not a heteroagg Monte Carlo checkpoint (bad magic)",
             ));
         }
         let v = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
-        if v != version {
+        if !versions.contains(&v) {
+            let reads = if versions.start() == versions.end() {
+                format!("version {}", versions.start())
+            } else {
+                format!("versions {} to {}", versions.start(), versions.end())
+            };
             return Err(HeteroaggError::invalid(
                 "checkpoint",
-                format!("checkpoint format version {v}, this build reads version {version}"),
+                format!("checkpoint format version {v}, this build reads {reads}"),
             ));
         }
         let len = u64::from_le_bytes(bytes[12..20].try_into().unwrap()) as usize;
@@ -133,6 +139,14 @@ impl<'a> Reader<'a> {
         let s = &self.buf[self.pos..self.pos + n];
         self.pos += n;
         Ok(s)
+    }
+    /// True if the next item is named `name` (an optional item that may be absent).
+    pub fn next_is(&self, name: &str) -> bool {
+        let rest = &self.buf[self.pos..];
+        rest.len() >= 2 + name.len() && {
+            let n = u16::from_le_bytes([rest[0], rest[1]]) as usize;
+            n == name.len() && &rest[2..2 + n] == name.as_bytes()
+        }
     }
     fn head(&mut self, name: &str, tag: u8) -> Result<()> {
         let n = u16::from_le_bytes(self.take(2)?.try_into().unwrap()) as usize;
@@ -250,10 +264,31 @@ impl ColumnElem for u8 {
 }
 
 /// Declare a column-oriented table: a struct of `Vec` columns with codec and column views.
+/// A column declared `name: type = value` may be absent from a file (written by an older
+/// format); it is then read as `value` in every row.
 #[macro_export]
 #[doc(hidden)]
 macro_rules! mc_table {
-    ($(#[$m:meta])* $name:ident { $($(#[$fm:meta])* $field:ident : $ty:ty),* $(,)? }) => {
+    (@read $r:ident, $key:expr, $ty:ty) => {
+        Some(<$ty as $crate::mc::codec::ColumnElem>::read($r, $key)?)
+    };
+    (@read $r:ident, $key:expr, $ty:ty, $absent:expr) => {
+        if $r.next_is($key) {
+            Some(<$ty as $crate::mc::codec::ColumnElem>::read($r, $key)?)
+        } else {
+            None
+        }
+    };
+    (@fill $n:ident) => {{
+        let _ = $n; // a column without a default is never absent (read above or an error)
+        Vec::new()
+    }};
+    (@fill $n:ident, $absent:expr) => {
+        vec![$absent; $n]
+    };
+    ($(#[$m:meta])* $name:ident {
+        $($(#[$fm:meta])* $field:ident : $ty:ty $(= $absent:expr)?),* $(,)?
+    }) => {
         $(#[$m])*
         #[derive(Clone, Debug, Default, PartialEq)]
         pub struct $name { $($(#[$fm])* pub $field: Vec<$ty>),* }
@@ -283,8 +318,15 @@ macro_rules! mc_table {
                     w, concat!(stringify!($name), ".", stringify!($field)), &self.$field);)*
             }
             pub(crate) fn read(r: &mut $crate::mc::codec::Reader) -> $crate::error::Result<Self> {
-                let t = Self { $($field: <$ty as $crate::mc::codec::ColumnElem>::read(
-                    r, concat!(stringify!($name), ".", stringify!($field)))?),* };
+                $(let $field: Option<Vec<$ty>> = $crate::mc_table!(@read r,
+                    concat!(stringify!($name), ".", stringify!($field)), $ty $(, $absent)?);)*
+                let rows = [$($field.as_ref().map(|c| c.len())),*]
+                    .into_iter()
+                    .flatten()
+                    .next()
+                    .unwrap_or(0);
+                let t = Self { $($field: $field.unwrap_or_else(
+                    || $crate::mc_table!(@fill rows $(, $absent)?))),* };
                 let lens = [$(t.$field.len()),*];
                 if lens.iter().any(|&l| l != lens[0]) {
                     return Err($crate::error::HeteroaggError::invalid(
@@ -309,19 +351,20 @@ mod tests {
         w.vf64("d", &[1.0, f64::MIN_POSITIVE]);
         w.vu8("e", &[1, 2]);
         let bytes = w.finish(3);
-        let mut r = Reader::open(&bytes, 3).unwrap();
+        let mut r = Reader::open(&bytes, 3..=3).unwrap();
         assert_eq!(r.u64("a").unwrap(), 7);
         assert_eq!(r.f64("b").unwrap().to_bits(), (-0.1f64).to_bits());
         assert_eq!(r.str("c").unwrap(), "hé");
         assert_eq!(r.vf64("d").unwrap(), vec![1.0, f64::MIN_POSITIVE]);
         assert!(r.vu64("e").is_err()); // wrong tag
-        assert!(Reader::open(&bytes, 4).is_err());
+        assert!(Reader::open(&bytes, 4..=5).is_err());
+        assert!(Reader::open(&bytes, 2..=3).is_ok());
         let mut bad = bytes.clone();
         bad[25] ^= 1;
-        assert!(Reader::open(&bad, 3)
+        assert!(Reader::open(&bad, 3..=3)
             .unwrap_err()
             .to_string()
             .contains("checksum"));
-        assert!(Reader::open(&bytes[..bytes.len() - 1], 3).is_err());
+        assert!(Reader::open(&bytes[..bytes.len() - 1], 3..=3).is_err());
     }
 }

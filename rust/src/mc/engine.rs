@@ -18,6 +18,7 @@ use super::codec::{Reader, Writer};
 use super::model::{EncounterInput, EncounterModel, Outcome};
 use super::sampling::{apply, rotation_matrix, sample_offset, uniform_quaternion};
 use crate::analysis::{analyse_clusters, AnalysisOptions};
+use crate::clock::CpuTimer;
 use crate::error::{HeteroaggError, Result};
 use crate::interrupt::Interrupt;
 use crate::mc_table;
@@ -37,10 +38,13 @@ fn splitmix64(x: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// Checkpoint format version written and read by this build.
+/// Checkpoint format version written by this build.
 /// Version 2: structure observables in the clusters table and the analysis settings in the
-/// configuration.
-pub const CHECKPOINT_VERSION: u32 = 2;
+/// configuration. Version 3: the CPU time of every encounter (`Events::cpu_time`).
+pub const CHECKPOINT_VERSION: u32 = 3;
+
+/// Oldest checkpoint format version this build reads (columns added since read as NaN).
+pub const OLDEST_CHECKPOINT_VERSION: u32 = 2;
 
 /// Sentinel for "no product aggregate" in the events table.
 pub const NO_ID: u64 = u64::MAX;
@@ -345,6 +349,10 @@ mc_table!(
         encounter_strain: f64,
         /// seconds; informative only (not reproducible)
         wall_time: f64,
+        /// CPU seconds of the thread that ran the encounter ([`crate::clock`]): its wall time
+        /// less any pause or sharing of the core; informative only. NaN in checkpoints of
+        /// format version 2, which did not record it.
+        cpu_time: f64 = f64::NAN,
     }
 );
 
@@ -417,12 +425,13 @@ impl McTables {
         self.particles.truncate(n[3]);
     }
 
-    /// Bitwise equality (NaN equals NaN) ignoring the (non-reproducible) wall-time column of
-    /// the events.
+    /// Bitwise equality (NaN equals NaN) ignoring the (non-reproducible) wall-time and CPU-time
+    /// columns of the events.
     pub fn same_result(&self, other: &Self) -> bool {
         let bytes = |t: &Self| {
             let mut t = t.clone();
             t.events.wall_time.clear();
+            t.events.cpu_time.clear();
             let mut w = Writer::default();
             t.timeseries.write(&mut w);
             t.events.write(&mut w);
@@ -735,7 +744,9 @@ impl Engine {
             seed: self.config.seed,
             interrupt: &self.interrupt,
         };
+        let cpu = CpuTimer::start();
         let out = self.model.encounter(&input)?;
+        let cpu_seconds = cpu.elapsed();
         let (pi, pj) = (pos_i.len(), pos_j.len());
         if out.positions.len() != pi + pj {
             return Err(HeteroaggError::numerical(
@@ -803,6 +814,7 @@ impl Engine {
         ev.steps.push(out.steps);
         ev.encounter_strain.push(out.strain);
         ev.wall_time.push(out.wall_seconds);
+        ev.cpu_time.push(cpu_seconds);
         match change {
             (merged, None) => {
                 ev.id_product.push(merged.id);
@@ -1000,7 +1012,7 @@ impl Engine {
         expected: Option<&McConfig>,
         model: Arc<dyn EncounterModel>,
     ) -> Result<Self> {
-        let mut r = Reader::open(bytes, CHECKPOINT_VERSION)?;
+        let mut r = Reader::open(bytes, OLDEST_CHECKPOINT_VERSION..=CHECKPOINT_VERSION)?;
         if r.str("kind")? != "heteroagg.mc.engine" {
             return Err(HeteroaggError::invalid(
                 "checkpoint",
@@ -1132,7 +1144,7 @@ impl Engine {
 /// Read the configuration stored in a checkpoint file (checksum verified).
 pub fn checkpoint_config(path: &Path) -> Result<McConfig> {
     let bytes = read_file(path)?;
-    let mut r = Reader::open(&bytes, CHECKPOINT_VERSION)?;
+    let mut r = Reader::open(&bytes, OLDEST_CHECKPOINT_VERSION..=CHECKPOINT_VERSION)?;
     if r.str("kind")? != "heteroagg.mc.engine" {
         return Err(HeteroaggError::invalid(
             "checkpoint",

@@ -433,6 +433,68 @@ fn checkpoint_resume_is_bit_exact() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Rewrite checkpoint `bytes` (current format) as format version 2: the same payload without
+/// the events' CPU-time column, with header and checksum recomputed.
+fn as_version_2(bytes: &[u8]) -> Vec<u8> {
+    let payload = &bytes[20..bytes.len() - 8];
+    let name = b"Events.cpu_time";
+    let at = payload
+        .windows(name.len())
+        .position(|w| w == name)
+        .expect("cpu_time column")
+        - 2;
+    let n_at = at + 2 + name.len() + 1;
+    let n = u64::from_le_bytes(payload[n_at..n_at + 8].try_into().unwrap()) as usize;
+    let mut p = payload[..at].to_vec();
+    p.extend_from_slice(&payload[n_at + 8 + 8 * n..]);
+    let mut out = super::codec::MAGIC.to_vec();
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(p.len() as u64).to_le_bytes());
+    out.extend_from_slice(&p);
+    out.extend_from_slice(&super::codec::fnv1a64(&p).to_le_bytes());
+    out
+}
+
+/// Every encounter records its CPU time; a version-2 checkpoint (no CPU-time column) still
+/// resumes, with NaN for the CPU time of its earlier encounters and bit-exact results.
+#[test]
+fn cpu_time_recorded_and_version_2_checkpoints_resume() {
+    let mut full = engine(80, 5);
+    full.run_to_end().unwrap();
+    let ev = &full.tables().events;
+    assert_eq!(ev.cpu_time.len(), ev.encounter.len());
+    #[cfg(unix)]
+    assert!(ev.cpu_time.iter().all(|&c| c.is_finite() && c >= 0.0));
+
+    let mut part = engine(80, 5);
+    part.advance(40, None).unwrap();
+    let v2 = as_version_2(&part.checkpoint_bytes());
+    assert_eq!(u32::from_le_bytes(v2[8..12].try_into().unwrap()), 2);
+    let mut resumed =
+        Engine::from_checkpoint_bytes(&v2, Some(&ballistic_config(80, 5)), Arc::new(Ballistic))
+            .unwrap();
+    let cpu = &resumed.tables().events.cpu_time;
+    assert_eq!(cpu.len(), 40);
+    assert!(cpu.iter().all(|c| c.is_nan()));
+    resumed.run_to_end().unwrap();
+    assert!(resumed.tables().same_result(full.tables()));
+    #[cfg(unix)]
+    assert!(resumed.tables().events.cpu_time[40..]
+        .iter()
+        .all(|c| c.is_finite()));
+    // a format outside the readable range is named in the error
+    let mut v9 = v2.clone();
+    v9[8..12].copy_from_slice(&9u32.to_le_bytes());
+    let err = Engine::from_checkpoint_bytes(&v9, None, Arc::new(Ballistic))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("format version 9") && err.contains("2 to 3"),
+        "{err}"
+    );
+}
+
 #[test]
 fn observables_are_consistent() {
     let mut e = engine(120, 6);
