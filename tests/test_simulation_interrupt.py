@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 from _clusters import random_cluster
 from heteroagg import Simulation, SimulationConfig
+from heteroagg.simulation import without_timings
 
 
 @pytest.fixture(autouse=True)
@@ -81,7 +82,7 @@ def test_ctrl_c_in_an_sd_dem_run_checkpoints_and_resumes_exactly(tmp_path):
     resumed = Simulation.resume(ck)
     for name in ("timeseries", "events"):
         a, b = getattr(resumed, name), getattr(full, name)
-        assert a.drop("wall_time", strict=False).equals(b.drop("wall_time", strict=False)), name
+        assert without_timings(a).equals(without_timings(b)), name
 
 
 def test_ctrl_c_stops_parallel_realizations():
