@@ -7,7 +7,8 @@ DEM), ``population`` (SD-DEM Monte Carlo: encounter cost by cluster size, one lo
 realization, parallel efficiency), ``overlap`` (upper bound on one realization's speed-up from
 running its encounters out of order, from a run's event log), ``tolerance`` (steps and
 accuracy of a large-cluster encounter against the DEM step tolerance), ``plateau`` (engine time
-of long runs toward the plateau of ⟨P⟩, and to the plateau test's pass). Each family is a module
+of long runs toward the plateau of ⟨P⟩, and to the plateau test's pass), ``cpu-time`` (the
+encounters' CPU time against their wall time on a core alone and shared). Each family is a module
 of this package that registers its subcommand through an ``add_<name>_parser(subparsers)``
 function (see ``SUBCOMMANDS``). Timings on a shared machine are noisy: medians of repeats are
 reported.
@@ -20,6 +21,7 @@ import json
 from collections.abc import Sequence
 
 from heteroagg.bench.analysis import add_analysis_parser, bench_analysis
+from heteroagg.bench.cputime import add_cpu_time_parser, bench_cpu_time
 from heteroagg.bench.efficiency import add_efficiency_parser, bench_efficiency
 from heteroagg.bench.hydro import (
     add_hydro_parser,
@@ -36,7 +38,8 @@ from heteroagg.bench.snapshots import add_snapshots_parser, bench_snapshots
 from heteroagg.bench.sweep import add_sweep_parser, bench_sweep
 from heteroagg.bench.tolerance import add_tolerance_parser, bench_tolerance
 
-__all__ = ["SUBCOMMANDS", "bench_analysis", "bench_dense_threads", "bench_efficiency",
+__all__ = ["SUBCOMMANDS", "bench_analysis", "bench_cpu_time", "bench_dense_threads",
+           "bench_efficiency",
            "bench_hydro", "bench_mc", "bench_overlap", "bench_plateau", "bench_population",
            "bench_snapshots", "bench_sweep", "bench_tolerance", "compact_cluster", "main"]
 
@@ -44,7 +47,7 @@ __all__ = ["SUBCOMMANDS", "bench_analysis", "bench_dense_threads", "bench_effici
 SUBCOMMANDS = [add_hydro_parser, add_hydro_threads_parser, add_mc_parser, add_sweep_parser,
                add_analysis_parser, add_efficiency_parser, add_snapshots_parser,
                add_population_parser, add_overlap_parser, add_tolerance_parser,
-               add_plateau_parser]
+               add_plateau_parser, add_cpu_time_parser]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
