@@ -69,3 +69,10 @@ def test_bench_finds_where_a_stop_at_plateau_run_stopped(tmp_path, capsys):
     text = capsys.readouterr().out
     assert f"passed the test at γ̇t = {end:.4g}" in text
     assert "| 2000 |" in text and "| 8000 |" in text
+    # the allowance column is analysis.aggregation_budget of the run up to each mark
+    from heteroagg.analysis import aggregation_budget
+    mark = next(r for r in row["marks"] if r["strain"] == 4000.0)
+    b = aggregation_budget(full.timeseries.filter(pl.col("strain") <= 4000.0),
+                           full.events.filter(pl.col("strain") <= 4000.0), 0.7, 1000.0)
+    assert (mark["recent"], mark["allowed"]) == (b.recent, b.allowed)
+    assert f"| {b.recent} / {b.allowed:.2f} |" in text

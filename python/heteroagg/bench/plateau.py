@@ -68,7 +68,9 @@ def bench_plateau(runs: Sequence[str], step: float = 1e4, fraction: float = 0.1,
     time to the sample where it passes, or the state reached if it has not."""
     from pathlib import Path
 
-    from heteroagg.analysis import engine_seconds
+    import polars as pl
+
+    from heteroagg.analysis import aggregation_budget, engine_seconds
     from heteroagg.cli import _latest_result
 
     out = {}
@@ -84,11 +86,21 @@ def bench_plateau(runs: Sequence[str], step: float = 1e4, fraction: float = 0.1,
         print(f"{run}: x_A = {c.x_a:g}, N0 = {c.n_particles}, seed {c.seed}, "
               f"encounter_tolerance {c.encounter_tolerance:g}; {ev.height} encounters to "
               f"γ̇t = {end:.4g}")
-        print("| γ̇t | ⟨P⟩ | encounters | aggregations | engine time (s) | wall time (s) |")
-        print("|---:|---:|---:|---:|---:|---:|")
+        print("| γ̇t | ⟨P⟩ | encounters | aggregations | aggregations in the last window / "
+              "allowed | engine time (s) | wall time (s) |")
+        print("|---:|---:|---:|---:|---:|---:|---:|")
         for r in rows:
+            try:  # the plateau test's allowance at this mark (analysis.aggregation_budget)
+                b = aggregation_budget(res.timeseries.filter(pl.col("strain") <= r["strain"]),
+                                       ev.filter(pl.col("strain") <= r["strain"]), fraction,
+                                       window)
+                r["recent"], r["allowed"] = b.recent, b.allowed
+                budget = f"{b.recent} / {b.allowed:.2f}"
+            except ValueError:  # no full window with growth yet
+                r["recent"] = r["allowed"] = None
+                budget = ""
             print(f"| {r['strain']:.4g} | {r['mean_size']:.3f} | {r['encounters']} | "
-                  f"{r['aggregations']} | {r['engine_s']:.0f} | {r['wall_s']:.0f} |")
+                  f"{r['aggregations']} | {budget} | {r['engine_s']:.0f} | {r['wall_s']:.0f} |")
         reached = plateau_reached_at(res.timeseries, fraction, window, hold)
         row: dict = {"strain": end, "engine_s": engine, "wall_s": wall, "marks": rows,
                      "stop_reason": res.stop_reason}
