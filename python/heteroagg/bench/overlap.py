@@ -72,6 +72,7 @@ def bench_overlap(runs: Sequence[str], from_strain: float = 0.0,
     makespan of :func:`overlapped_wall_time` on each number of workers."""
     from pathlib import Path
 
+    from heteroagg.analysis import engine_seconds
     from heteroagg.cli import _latest_result
 
     out = {}
@@ -80,7 +81,7 @@ def bench_overlap(runs: Sequence[str], from_strain: float = 0.0,
         ev = res.events.filter(res.events["strain"] >= from_strain)
         deps = encounter_dependencies(ev["id_i"], ev["id_j"],
                                       (ev["outcome"] == "aggregated").to_list())
-        wall = ev["wall_time"].to_numpy()
+        wall = engine_seconds(ev)  # CPU time where recorded: the encounters on a dedicated core
         seq = float(wall.sum())
         print(f"{run}: {ev.height} encounters from γ̇t = {from_strain:g} "
               f"({int((ev['outcome'] == 'aggregated').sum())} aggregated)")

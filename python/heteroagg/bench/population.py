@@ -18,11 +18,15 @@ def _load() -> float | None:
 
 
 def encounter_cost_by_size(events) -> list[dict]:
-    """Per size class of P_i + P_j: count, median and mean wall time per encounter (s) and
-    encounters per hour (3600 / median), from the events table of an SD-DEM run."""
+    """Per size class of P_i + P_j: count, median and mean engine time per encounter (s:
+    :func:`heteroagg.analysis.engine_seconds`, the CPU time where recorded) and encounters per
+    hour (3600 / median), from the events table of an SD-DEM run."""
     import polars as pl
 
-    ev = events.with_columns((pl.col("size_i") + pl.col("size_j")).alias("p_sum"))
+    from heteroagg.analysis import engine_seconds
+
+    ev = events.with_columns((pl.col("size_i") + pl.col("size_j")).alias("p_sum"),
+                             pl.Series("engine_s", engine_seconds(events)))
     rows = []
     for lo, hi in SIZE_CLASSES:
         sel = ev.filter(pl.col("p_sum") >= lo)
@@ -33,7 +37,7 @@ def encounter_cost_by_size(events) -> list[dict]:
             rows.append({"class": label, "count": 0, "median_s": None, "mean_s": None,
                          "per_hour_median": None, "aggregated_fraction": None})
             continue
-        w = sel["wall_time"].to_numpy()
+        w = sel["engine_s"].to_numpy()
         med = float(np.median(w))
         rows.append({"class": label, "count": sel.height, "median_s": med,
                      "mean_s": float(w.mean()),
