@@ -27,7 +27,7 @@ def test_encounter_cost_by_size_classes():
     assert sum(r["count"] for r in rows.values()) == ev.height
     # with CPU times recorded they are the cost: the P = 2 pair was paused (wall 0.3 s, CPU
     # 0.1 s); NaN (an encounter from an old checkpoint) falls back to its wall time
-    cpu = [0.1, 0.1, np.nan, 2.0, 4.0, 2.0, 16.0, 32.0]
+    cpu = [0.1, 0.1, np.nan, 1.0, 3.0, 2.0, 16.0, 32.0]
     rows = {r["class"]: r for r in encounter_cost_by_size(ev.with_columns(
         pl.Series("cpu_time", cpu)))}
     assert np.isclose(rows["2"]["median_s"], 0.1) and rows["3–5"]["median_s"] == 1.0
