@@ -48,9 +48,13 @@ def test_counts_per_bin_and_partner():
     assert a3["encounters"].to_list() == [1, 1] and a3["aggregated"].to_list() == [1, 0]
     c4 = capture_fraction(ev, [0.0, 10.0, 20.0], "cluster", sizes=(4, None))
     assert c4["encounters"].to_list() == [0, 1]
-    # a bin is [lo, hi): the encounter at exactly 10 would open the second bin
+    # a bin is [lo, hi): the encounter at exactly 10 opens the second bin
     edge = capture_fraction(_events([(10, A, AB, True)]), [0.0, 10.0, 20.0])
     assert edge["encounters"].to_list() == [0, 1]
+    # ... and the last bin is closed: one at exactly 20 is in it, one just past it is not
+    last = capture_fraction(_events([(20, A, AB, True), (20.000001, A, AB, True)]),
+                            [0.0, 10.0, 20.0])
+    assert last["encounters"].to_list() == [0, 1] and last["aggregated"].to_list() == [0, 1]
 
 
 def test_wilson_interval():

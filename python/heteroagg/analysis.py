@@ -852,7 +852,9 @@ def capture_fraction(events, bins, partner: str = "A", z: float = 1.96,
 
     ``events``: the events table (strain, size_i, n_a_i, size_j, n_a_j, outcome), or a list of
     them (realizations, pooled: their counts are summed per bin); ``bins``:
-    increasing strain edges γ̇t (an encounter at strain s falls in [lo, hi)). Returns a polars
+    increasing strain edges γ̇t (an encounter at strain s falls in [lo, hi), the last bin in
+    [lo, hi] as in ``numpy.histogram``, so that edges ending at the run's last strain count its
+    last encounter). Returns a polars
     DataFrame with one row per bin: strain_lo, strain_hi, encounters, aggregated, fraction
     (NaN for an empty bin) and low, high: the Wilson score interval at ``z`` standard normal
     deviates (default 95 %), which stays inside [0, 1] when few or none aggregated.
@@ -894,6 +896,7 @@ def capture_fraction(events, bins, partner: str = "A", z: float = 1.96,
         mono_i, mono_j = _monomer_with_cluster(size_i, a_i, size_j, a_j, partner)
         keep = (mono_i | mono_j) & in_sizes
     k = np.searchsorted(edges, s[keep], side="right") - 1
+    k[s[keep] == edges[-1]] = edges.size - 2  # the last bin is closed
     inside = (k >= 0) & (k < edges.size - 1)
     n = np.bincount(k[inside], minlength=edges.size - 1).astype(float)
     hits = np.bincount(k[inside], weights=agg[keep][inside].astype(float),

@@ -397,8 +397,8 @@ def _capture_summary(events, window: float | None) -> str:
     w = min(default_window([0.0, end]) if window is None else float(window), end)
     if not w > 0:
         return "A monomers captured by clusters: no strain yet"
-    t = capture_fraction(events, [0.0, w, end - w, end * (1 + 1e-12)] if end > 2 * w
-                         else [0.0, w, end * (1 + 1e-12)], "A")
+    t = capture_fraction(events, [0.0, w, end - w, end] if end > 2 * w
+                         else [0.0, w, end], "A")
 
     def part(row):
         n, k = row["encounters"], row["aggregated"]

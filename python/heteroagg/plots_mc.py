@@ -248,7 +248,7 @@ def plot_capture_fraction(results: Any, bins: Any = 10, partners: Sequence[str] 
         if not (isinstance(bins, (int, np.integer)) and bins >= 1):
             raise ValueError(f"bins: must be strain edges or a positive integer, got {bins!r}")
         end = max(float(r.events["strain"].max() or 0.0) for r in rs)
-        bins = np.linspace(0.0, end * (1 + 1e-12) if end > 0 else 1.0, int(bins) + 1)
+        bins = np.linspace(0.0, end if end > 0 else 1.0, int(bins) + 1)
     for key, group in group_results(rs).items():
         for partner, marker in zip(partners, "osd^", strict=False):
             pooled = capture_fraction([r.events for r in group], bins, partner)
