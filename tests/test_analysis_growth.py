@@ -3,7 +3,13 @@
 import numpy as np
 import polars as pl
 import pytest
-from heteroagg.analysis import earliest_plateau, growth_rate, plateau_onset, relative_growth_rate
+from heteroagg.analysis import (
+    earliest_plateau,
+    growth_rate,
+    plateau_onset,
+    plateau_reached,
+    relative_growth_rate,
+)
 
 
 def saturating(tau=5000.0, amp=1.5, s_end=60000.0, n=3001):
@@ -119,6 +125,33 @@ def test_earliest_plateau_is_postponed_by_a_late_aggregation():
     end = float(ts["strain"][-1])
     # the windows containing the jump, centred up to half a window past it, are above 0.1
     assert base.onset < end - 100.0 and end < late.onset <= end + 100.0 + 20.0
+
+
+def test_plateau_reached_waits_for_an_aggregation_in_the_last_half_window():
+    ts = saturating()  # sample spacing 20, window 200
+    end = float(ts["strain"][-1])
+    onset = plateau_onset(ts, 0.1, 200.0, hold=1000.0)
+    # flat at the end: the continuation changes nothing, and both halves of the test agree
+    assert plateau_reached(ts, 0.1, 200.0, hold=1000.0) == onset
+    p = np.asarray(ts["mean_size"]).copy()
+    p[-2:] += 0.006  # one aggregation event in the last two samples
+    late = {"strain": ts["strain"], "mean_size": p}
+    # The last full window (11 samples 20 apart) sees the jump h in its last two samples: its
+    # least-squares slope is 9h/(110·20) = 2.5e-5, 0.083 of the peak rate 2.94e-4 (the first
+    # full window's, 1.5/5000 e^(−1/50)), and plateau_onset still passes. Centred in a window
+    # the jump gives 15h/(110·20) = 0.14 of the peak.
+    assert plateau_onset(late, 0.1, 200.0, hold=1000.0) == onset
+    # The windows centred up to half a window past the jump are above 0.1 of the peak rate,
+    # so plateau_reached does not pass until the onset moves past it and is held again.
+    assert plateau_reached(late, 0.1, 200.0, hold=1000.0) is None
+    proj = earliest_plateau(late, 0.1, 200.0, hold=1000.0)
+    assert end < proj.onset <= end + 120.0 and proj.reported_at > end
+    # the rise in the same place but 2000 before the end is counted by both halves alike
+    q = np.asarray(ts["mean_size"]).copy()
+    q[-100:] += 0.006
+    early = {"strain": ts["strain"], "mean_size": q}
+    assert plateau_reached(early, 0.1, 200.0, hold=1000.0) == plateau_onset(
+        early, 0.1, 200.0, hold=1000.0) is not None
 
 
 def test_earliest_plateau_none_and_bad_input():

@@ -53,12 +53,12 @@ def test_bench_finds_where_a_stop_at_plateau_run_stopped(tmp_path, capsys):
                                encounter_model="ballistic", sample_every=5, snapshot_every=50,
                                surface_orientations=2, surface_darts=100)
     stop = base.replace(stop_at_plateau=True, plateau_fraction=0.7, plateau_window=1000.0,
-                        plateau_hold=500.0)
+                        plateau_hold=250.0)
     stopped = ha.Simulation(stop).run()
     full = ha.Simulation(base).run()
     full.write_parquet(tmp_path / "full")
     out = bench_plateau([str(tmp_path / "full")], step=2000.0, fraction=0.7, window=1000.0,
-                        hold=500.0)
+                        hold=250.0)
     row = out[str(tmp_path / "full")]
     end = float(stopped.timeseries["strain"][-1])
     assert row["plateau"]["passed_at"] == end

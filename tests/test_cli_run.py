@@ -130,12 +130,12 @@ def test_until_plateau_new_and_resumed(tmp_path):
     common = ["--x-a", "0.5", "--n-particles", "400", "--seed", "1", "--strain-end", "1e4",
               "--model", "ballistic", "--sample-every", "5", "--snapshot-every", "50",
               "--surface-orientations", "2", "--surface-darts", "100"]
-    plateau = ["--plateau-fraction", "0.7", "--plateau-window", "1000", "--plateau-hold", "500"]
+    plateau = ["--plateau-fraction", "0.7", "--plateau-window", "1000", "--plateau-hold", "250"]
     p = run_cli("run", *common, "--until-plateau", *plateau, "--out", str(tmp_path / "a"))
     assert p.returncode == 0 and p.stdout.startswith("plateau: "), p.stdout + p.stderr
     a = ha.read_results(tmp_path / "a")
     assert a.complete and a.timeseries.height == 98
-    assert a.config.stop_at_plateau and a.config.plateau_hold == 500.0
+    assert a.config.stop_at_plateau and a.config.plateau_hold == 250.0
     # started without the stop and cut short at once, then resumed with it
     p = run_cli("run", *common, "--wall-time-limit", "1e-9", "--out", str(tmp_path / "c"))
     assert p.returncode == 0 and "wall_time_limit" in p.stdout, p.stderr

@@ -70,14 +70,14 @@ def test_status_command(runs, capsys):
                                  f"({k0 / n0:.2g}) in the first {w:.3g} of strain, {k1} of {n1} "
                                  f"({k1 / n1:.2g}) in the last")
     assert "aggregates no more" not in out.split("complete (strain_end)")[1]
-    # the growth line agrees with analysis.relative_growth_rate / plateau_onset
+    # the growth line agrees with analysis.relative_growth_rate / plateau_reached
     ts = complete.timeseries
     rel = ha.analysis.relative_growth_rate(ts, 3000.0)[1][-1]
     assert cli.main(["status", str(d / "complete"), "--window", "3000", "--fraction", "0.5",
                      "--hold", "1000"]) == 0
     growth = capsys.readouterr().out.splitlines()[-2].strip()
     assert growth.startswith(f"growth of <P> over windows of 3e+03: last window {rel:.2f} of ")
-    onset = ha.analysis.plateau_onset(ts, 0.5, 3000.0, hold=1000.0)
+    onset = ha.analysis.plateau_reached(ts, 0.5, 3000.0, hold=1000.0)
     assert growth.endswith(f"plateau from γ̇t = {onset:.4g}" if onset is not None
                            else "no plateau (rate ≤ 0.5 of peak, held 1e+03)")
 
@@ -106,7 +106,7 @@ def test_status_of_a_run_stopped_at_its_plateau(tmp_path, capsys):
     cfg = ha.SimulationConfig(x_a=0.5, n_particles=400, seed=1, strain_end=1e4,
                               encounter_model="ballistic", sample_every=5, snapshot_every=50,
                               surface_orientations=2, surface_darts=100, stop_at_plateau=True,
-                              plateau_fraction=0.7, plateau_window=1000.0, plateau_hold=500.0)
+                              plateau_fraction=0.7, plateau_window=1000.0, plateau_hold=250.0)
     res = ha.Simulation(cfg).run(checkpoint=tmp_path / cli.CHECKPOINT_NAME)
     assert res.stop_reason == "plateau"
     assert cli.main(["status", str(tmp_path)]) == 0
@@ -117,7 +117,7 @@ def test_status_of_a_run_stopped_at_its_plateau(tmp_path, capsys):
     assert "(1) in the first 1e+03 of strain" in lines[4] and lines[4].endswith("(1) in the last")
     assert lines[1].strip().startswith(f"complete (plateau): {res.events.height} encounters")
     # the growth line uses the run's own plateau settings
-    onset = ha.analysis.plateau_onset(res.timeseries, 0.7, 1000.0, hold=500.0)
+    onset = ha.analysis.plateau_reached(res.timeseries, 0.7, 1000.0, hold=250.0)
     assert lines[3].strip().startswith("growth of <P> over windows of 1e+03: ")
     assert lines[3].strip().endswith(f"plateau from γ̇t = {onset:.4g}")
 

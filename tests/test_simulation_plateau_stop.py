@@ -1,18 +1,19 @@
 """``SimulationConfig(stop_at_plateau=True)``: the run ends at the first time-series sample at
-which ``analysis.plateau_onset`` reports a plateau, whatever the chunking, checkpoints and
+which ``analysis.plateau_reached`` reports a plateau, whatever the chunking, checkpoints and
 resumes.
 
 The runs are ballistic (fast and exact). Their ⟨P⟩ keeps growing, so the settings are chosen
 such that a fluctuation of the growth rate passes the test: with a rate at or below 0.7 of its
-peak over windows of 1000, held 500, seed 1 passes at its 98th sample (γ̇t ≈ 5.5·10³, found by
-scanning the samples of the full run). This checks the stop itself; plateau_onset has its own
-tests (test_analysis_growth.py).
+peak over windows of 1000, held 250, seed 1 passes at its 98th sample (γ̇t ≈ 5.5·10³, found by
+scanning the samples of the full run). This checks the stop itself; plateau_onset and
+earliest_plateau, the two halves of plateau_reached, have their own tests
+(test_analysis_growth.py).
 """
 
 import heteroagg as ha
 import pytest
 from _resume import interrupt_after_first_chunk
-from heteroagg.analysis import aggregation_budget, plateau_eta, plateau_onset
+from heteroagg.analysis import aggregation_budget, plateau_eta, plateau_onset, plateau_reached
 from heteroagg.simulation import _PlateauStop, without_timings
 from heteroagg.sweep import run_id
 
@@ -20,7 +21,7 @@ BASE = ha.SimulationConfig(x_a=0.5, n_particles=400, seed=1, strain_end=1e4,
                            encounter_model="ballistic", sample_every=5, snapshot_every=50,
                            surface_orientations=2, surface_darts=100)
 STOP = BASE.replace(stop_at_plateau=True, plateau_fraction=0.7, plateau_window=1000.0,
-                    plateau_hold=500.0)
+                    plateau_hold=250.0)
 ARGS = (0.7, 1000.0)
 
 
@@ -43,8 +44,8 @@ def stopped():
 def test_the_run_stops_at_the_first_sample_that_passes(full, stopped):
     ts = stopped.timeseries
     assert stopped.stop_reason == "plateau" and stopped.complete
-    assert plateau_onset(ts, *ARGS, hold=500.0) is not None
-    assert plateau_onset(ts.head(ts.height - 1), *ARGS, hold=500.0) is None
+    assert plateau_reached(ts, *ARGS, hold=250.0) is not None
+    assert plateau_reached(ts.head(ts.height - 1), *ARGS, hold=250.0) is None
     assert ts["strain"][-1] < 0.6 * BASE.strain_end
     # up to the stop it is the run without the stop
     n = stopped.events.height
@@ -53,8 +54,30 @@ def test_the_run_stops_at_the_first_sample_that_passes(full, stopped):
     assert without_timings(stopped.events).equals(without_timings(full.events).head(n))
     # the full run passes the same test at the same sample first
     first = next(k for k in range(3, full.timeseries.height + 1)
-                 if plateau_onset(full.timeseries.head(k), *ARGS, hold=500.0) is not None)
+                 if plateau_reached(full.timeseries.head(k), *ARGS, hold=250.0) is not None)
     assert first == ts.height
+
+
+def test_growth_in_the_last_half_window_postpones_the_stop(full):
+    # Rate ≤ 0.6 of the peak over windows of 500, held 250: plateau_onset alone passes at the
+    # 96th sample, where aggregations in the last half window, outside every full window, are
+    # bound to fail the test once the run goes on. plateau_reached waits for the 121st sample
+    # (both found by scanning the full run), and so does the stop.
+    args, hold = (0.6, 500.0), 250.0
+    ts = full.timeseries
+    onset_only = next(k for k in range(3, ts.height + 1)
+                      if plateau_onset(ts.head(k), *args, hold=hold) is not None)
+    reached = next(k for k in range(3, ts.height + 1)
+                   if plateau_reached(ts.head(k), *args, hold=hold) is not None)
+    assert (onset_only, reached) == (96, 121)
+    # plateau_onset alone takes its pass back: it fails at every sample from the 97th to the
+    # 120th
+    assert all(plateau_onset(ts.head(k), *args, hold=hold) is None for k in range(97, 121))
+    cfg = BASE.replace(stop_at_plateau=True, plateau_fraction=0.6, plateau_window=500.0,
+                       plateau_hold=hold)
+    stopped = ha.Simulation(cfg).run()
+    assert stopped.stop_reason == "plateau" and stopped.timeseries.height == reached
+    assert stopped.timeseries.equals(ts.head(reached))
 
 
 def test_the_stop_does_not_depend_on_chunking(stopped):
@@ -109,7 +132,7 @@ def test_progress_shows_the_plateau_projection(capsys):
     assert not stop.reached(engine)
     result = ha.simulation._result_from_tables(engine.tables(), STOP, sim._params_dict,
                                                "checkpoint")
-    eta = plateau_eta(result.timeseries, result.events, *ARGS, hold=500.0)
+    eta = plateau_eta(result.timeseries, result.events, *ARGS, hold=250.0)
     budget = aggregation_budget(result.timeseries, result.events, *ARGS)
     text = stop.describe(engine)
     assert text.startswith(f" growth {stop.relative:.2f}×peak")

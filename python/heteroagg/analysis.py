@@ -44,6 +44,7 @@ __all__ = [
     "last_appearances",
     "growth_rate",
     "plateau_onset",
+    "plateau_reached",
     "SurfaceCounts",
     "analyse_clusters",
     "coordination_numbers",
@@ -659,6 +660,27 @@ def earliest_plateau(timeseries, fraction: float = 0.1, window: float | None = N
     if onset is None:
         return None
     return PlateauProjection(onset, onset + hold)
+
+
+def plateau_reached(timeseries, fraction: float = 0.1, window: float | None = None,
+                    column: str = "mean_size", hold: float = 0.0) -> float | None:
+    """The onset of a plateau the run has established by its last sample, or None: the test of
+    ``stop_at_plateau``. It passes when :func:`plateau_onset` (same arguments) passes and so
+    does the same test with the windows that reach past the end counted too, the run continued
+    flat (:func:`earliest_plateau`: its ``reported_at`` is at or before the last strain).
+
+    :func:`plateau_onset` leaves those windows out, so an aggregation in the last half window
+    weighs little or nothing in it, though it will count fully once the run goes on. ⟨P⟩ never
+    decreases (an aggregation raises it, a volume doubling keeps it), so by Chebyshev's sum
+    inequality any continuation can only raise the least-squares slope of such a window above
+    its flat value: an event that is bound to fail the test later fails it now. Returns the
+    projection's onset, which is never before :func:`plateau_onset`'s.
+    """
+    end = float(np.asarray(timeseries["strain"], dtype=float)[-1])
+    if plateau_onset(timeseries, fraction, window, column, hold) is None:
+        return None
+    proj = earliest_plateau(timeseries, fraction, window, column, hold)
+    return proj.onset if proj is not None and proj.reported_at <= end else None
 
 
 class EngineCost(NamedTuple):

@@ -114,7 +114,7 @@ def add_run_parser(sub) -> None:
     p.add_argument("--shear-rate", type=float, default=None, help="1/s (default 10)")
     p.add_argument("--radius", type=float, default=None, help="m (default 500e-9)")
     p.add_argument("--until-plateau", action=argparse.BooleanOptionalAction, default=None,
-                   help="stop at the first sample at which analysis.plateau_onset reports a "
+                   help="stop at the first sample at which analysis.plateau_reached reports a "
                         "plateau of <P> (stop_reason 'plateau')")
     p.add_argument("--plateau-fraction", type=float, default=None,
                    help=f"plateau: rate at or below this fraction of its peak (default "
@@ -353,8 +353,9 @@ def _plateau_projection(result, window: float | None, fraction: float, hold: flo
 
 def _growth_summary(ts, window: float | None, fraction: float, hold: float) -> str:
     """One line on the growth of <P>: the rate over the last full window relative to its peak
-    and the plateau onset of :func:`heteroagg.analysis.plateau_onset` (same arguments)."""
-    from heteroagg.analysis import default_window, plateau_onset, relative_growth_rate
+    and the plateau onset of :func:`heteroagg.analysis.plateau_reached` (same arguments), the
+    test of ``stop_at_plateau``."""
+    from heteroagg.analysis import default_window, plateau_reached, relative_growth_rate
 
     if ts.height < 3:
         return "growth of <P>: too few samples"
@@ -363,7 +364,7 @@ def _growth_summary(ts, window: float | None, fraction: float, hold: float) -> s
     if rel.size == 0:
         return f"growth of <P>: no full window of {w:.3g} with growth"
     last = rel[-1]
-    onset = plateau_onset(ts, fraction, window, hold=hold)
+    onset = plateau_reached(ts, fraction, window, hold=hold)
     where = (f"plateau from γ̇t = {onset:.4g}" if onset is not None
              else f"no plateau (rate ≤ {fraction:g} of peak{f', held {hold:.3g}' if hold else ''})")
     return (f"growth of <P> over windows of {w:.3g}: last window {last:.2f} of the peak rate; "

@@ -228,7 +228,7 @@ class SimulationConfig:
     surface_darts : darts per view (paper: 10⁵). The dart streams of snapshot s derive from
         (seed, s) (:func:`snapshot_seed`), so results stay reproducible and resumable.
     stop_at_plateau : end the run (``stop_reason == "plateau"``) at the first time-series
-        sample at which :func:`heteroagg.analysis.plateau_onset` with the three settings below
+        sample at which :func:`heteroagg.analysis.plateau_reached` with the three settings below
         reports a plateau of ⟨P⟩, the size stabilisation of Fig. 5. The test runs after every
         sample, so the end does not depend on chunking, checkpoints or resumes. It costs an
         engine call and a test per sample, ≈ 0.3 ms at a few hundred samples (a ballistic

@@ -2,7 +2,7 @@
 
 The figure asked of a size-stabilising realization (x_A = 0.85) is the time it takes to reach
 its plateau. The run knows it has reached it at the first time-series sample at which
-:func:`heteroagg.analysis.plateau_onset` passes (``stop_at_plateau`` stops there), so that is
+:func:`heteroagg.analysis.plateau_reached` passes (``stop_at_plateau`` stops there), so that is
 where the clock is read. Engine time is the summed CPU time of the encounters
 (:func:`heteroagg.analysis.engine_seconds`): the run's time on a dedicated core, whatever
 paused it or shared its core. Wall time is printed beside it.
@@ -45,17 +45,17 @@ def time_at_strains(result, marks: Sequence[float]) -> list[dict]:
 def plateau_reached_at(timeseries, fraction: float = 0.1, window: float | None = 1e4,
                        hold: float = 2e4) -> tuple[float, float] | None:
     """(onset, strain at which the test first passes): the first time-series sample k at which
-    :func:`heteroagg.analysis.plateau_onset` of the samples up to k finds a plateau, and that
+    :func:`heteroagg.analysis.plateau_reached` of the samples up to k finds a plateau, and that
     onset; None if it passes nowhere. This is where a ``stop_at_plateau`` run with the same
     test stops."""
-    from heteroagg.analysis import plateau_onset
+    from heteroagg.analysis import plateau_reached
 
     s = np.asarray(timeseries["strain"], dtype=float)
     # an onset lies past the centre of the first window, so no sample before hold + half a
     # window past the start can pass
     first = int(np.searchsorted(s, s[0] + hold + 0.5 * (window or 0.0)))
     for k in range(max(first, 1), s.size):
-        onset = plateau_onset(timeseries[: k + 1], fraction, window, hold=hold)
+        onset = plateau_reached(timeseries[: k + 1], fraction, window, hold=hold)
         if onset is not None:
             return onset, float(s[k])
     return None
