@@ -676,9 +676,16 @@ def plateau_reached(timeseries, fraction: float = 0.1, window: float | None = No
     its flat value: an event that is bound to fail the test later fails it now. Returns the
     projection's onset, which is never before :func:`plateau_onset`'s.
     """
-    end = float(np.asarray(timeseries["strain"], dtype=float)[-1])
     if plateau_onset(timeseries, fraction, window, column, hold) is None:
         return None
+    return _flat_continuation_onset(timeseries, fraction, window, column, hold)
+
+
+def _flat_continuation_onset(timeseries, fraction: float, window: float | None,
+                             column: str = "mean_size", hold: float = 0.0) -> float | None:
+    """The second half of :func:`plateau_reached`, for a run that passes :func:`plateau_onset`:
+    the onset of :func:`earliest_plateau` if it is reported by the last strain, else None."""
+    end = float(np.asarray(timeseries["strain"], dtype=float)[-1])
     proj = earliest_plateau(timeseries, fraction, window, column, hold)
     return proj.onset if proj is not None and proj.reported_at <= end else None
 

@@ -429,7 +429,7 @@ class _PlateauStop:
         self.eta = ""
 
     def reached(self, engine: Any) -> bool:
-        from heteroagg.analysis import _onset, plateau_reached, relative_growth_rate
+        from heteroagg.analysis import _flat_continuation_onset, _onset, relative_growth_rate
 
         ts = engine.timeseries()
         n = len(ts["strain"])
@@ -439,14 +439,14 @@ class _PlateauStop:
         if n < 3:
             return False
         c = self.config
-        # one growth-rate pass serves the first half of the test (plateau_onset) and the
-        # progress text; the flat continuation of plateau_reached runs only where it passes
+        # plateau_reached: one growth-rate pass serves its first half (plateau_onset) and the
+        # progress text; the flat continuation, its second half, runs only where that passes
         si, rel = relative_growth_rate(ts, c.plateau_window)
         self.strain = float(ts["strain"][-1])
         self.onset = _onset(si, rel, c.plateau_fraction, self.strain, c.plateau_hold)
         if self.onset is not None:
-            self.onset = plateau_reached(ts, c.plateau_fraction, c.plateau_window,
-                                         hold=c.plateau_hold)
+            self.onset = _flat_continuation_onset(ts, c.plateau_fraction, c.plateau_window,
+                                                  hold=c.plateau_hold)
         self.relative = float(rel[-1]) if rel.size else None
         return self.onset is not None
 
