@@ -13,8 +13,9 @@ Subcommands register themselves through ``add_<name>_parser(subparsers)`` functi
 
 Physical inputs are SI (shear rate in 1/s, radius in m). ``heteroagg run`` treats Ctrl-C and
 SIGTERM (a batch scheduler's notice before it kills a job) alike: the engine stops within one
-DEM step, the checkpoint is written, and the exit status is 130 (SIGINT) or 143 (SIGTERM);
-``--resume`` continues exactly where it stopped.
+DEM step, the checkpoint is written (with the SD-DEM encounter in progress suspended in it), and
+the exit status is 130 (SIGINT) or 143 (SIGTERM); ``--resume`` continues exactly where it
+stopped, inside that encounter.
 """
 
 from __future__ import annotations
@@ -316,6 +317,9 @@ def cmd_status(args: argparse.Namespace) -> int:
         age = time.time() - ck.stat().st_mtime
         print(f"  engine wall time {_hours(float(result.events['wall_time'].sum()))}"
               f"{_cpu_summary(result.events)}; checkpoint written {_hours(age)} ago")
+        if p.get("pending_cpu_time", 0.0) > 0.0:
+            print(f"  encounter {p['encounters'] + 1} suspended part way after "
+                  f"{_hours(p['pending_cpu_time'])} of CPU time; a resumed run continues it")
         print(f"  {_growth_summary(result.timeseries, window, fraction, hold)}")
         print(f"  {_capture_summary(result.events, window)}")
         if not (p["done"] or at_plateau):

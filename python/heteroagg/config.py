@@ -206,7 +206,8 @@ class SimulationConfig:
     strain_end : stop when the next encounter would fall beyond this strain γ̇t (> 0).
     max_encounters : stop after this many encounters (None: no limit).
     wall_time_limit : wall-clock limit of one run session in seconds (None: no limit); the run
-        writes a checkpoint and can be resumed.
+        writes a checkpoint and can be resumed. An SD-DEM encounter still running at the limit
+        is suspended into the checkpoint and continued on resume (same result bit for bit).
     sample_every : time-series sampling interval in encounters (≥ 1); a completed run also
         records its final state.
     snapshot_every : cluster snapshot interval in encounters (≥ 1).

@@ -12,9 +12,12 @@ events, :data:`TIMING_COLUMNS`; :func:`without_timings` drops them). The engine 
 (``Simulation.chunk_events`` encounters or ``Simulation.chunk_seconds`` of wall time, at least
 one encounter) with the GIL released; progress updates and periodic checkpoints are handled
 between chunks. Ctrl-C is honoured within one DEM step or one dart view of a snapshot analysis
-(the calling thread polls for signals every 50 ms while the engine works): the encounter in
-progress is discarded, the checkpoint holds the state after the last completed encounter, and
-resuming re-runs the discarded encounter exactly. """
+(the calling thread polls for signals every 50 ms while the engine works): the checkpoint holds
+the state after the last completed encounter. An SD-DEM encounter in progress is suspended
+rather than discarded: its integrator state goes into the checkpoint as well, and a resumed run
+continues it from there, bit for bit as if it had not stopped. The same happens when
+``wall_time_limit`` falls inside an encounter, so a limit shorter than one encounter still makes
+progress from session to session (other models re-run the stopped encounter exactly). """
 
 from __future__ import annotations
 
@@ -527,8 +530,8 @@ def read_checkpoint(checkpoint: str | os.PathLike[str]) -> tuple[SimulationResul
     ``stop_reason`` is the reason of a completed run, ``"plateau"`` for a run with
     ``stop_at_plateau`` whose time series passes the test, else ``"checkpoint"``) and the engine's
     progress counters (encounters, strain, mean_size, n_aggregates, largest, aggregation_events,
-    doublings, done; exact, where the time series holds samples only). Raises ValueError for a
-    missing, corrupt or foreign file."""
+    doublings, done, pending_cpu_time; exact, where the time series holds samples only).
+    Raises ValueError for a missing, corrupt or foreign file."""
     path = Path(checkpoint)
     if not path.is_file():
         raise ValueError(f"checkpoint: no file {path}")

@@ -4,8 +4,10 @@
 //! token and calls [`Interrupt::request`] from another thread. The loops that can run for
 //! seconds or more poll the token: every attempted DEM step and every Monte Carlo encounter.
 //! They stop with [`HeteroaggError::Interrupted`] and leave their state as it was before the
-//! unit of work in progress (the encounter being simulated is discarded, not half-applied), so
-//! a checkpoint written afterwards resumes to exactly the uninterrupted result.
+//! unit of work in progress (the encounter being simulated is not half-applied), so a
+//! checkpoint written afterwards resumes to exactly the uninterrupted result. The SD-DEM
+//! encounter is suspended rather than dropped: the Monte Carlo engine keeps its integrator
+//! state as a pending part of the checkpoint and continues it on resume.
 
 use crate::error::{HeteroaggError, Result};
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -8,11 +8,14 @@
 use rayon::prelude::*;
 
 use super::forces::ColloidForces;
-use super::integrator::{self, DemOptions, Mobility, Outcome, PairBlock, Vec3};
+use super::integrator::{
+    self, Budget, DemOptions, Mobility, Outcome, PairBlock, RunEnd, RunStart, RunState, Vec3,
+};
 use crate::colloid::ColloidParams;
 use crate::error::{HeteroaggError, Result};
 use crate::hydro::solver::{HydroOptions, PairStiffness, Resistance};
 use crate::interrupt::Interrupt;
+use crate::mc::codec::{fnv1a64, Reader, Writer};
 
 /// SD mobility (SPEC §2) at γ̇ = 1 (time unit 1/γ̇), faer sequential or parallel as configured.
 pub struct SdMobility {
@@ -87,6 +90,98 @@ pub struct EncounterOutput {
     pub wall_s: f64,
     pub positions_i: Vec<Vec3>,
     pub positions_j: Vec<Vec3>,
+}
+
+/// End of [`SdDem::encounter_resumable`].
+#[derive(Clone, Debug)]
+pub enum Resumable {
+    Done(EncounterOutput),
+    /// Encoded [`integrator::RunState`] with a fingerprint of the input (format
+    /// `heteroagg.dem.suspended`, version [`SUSPENDED_VERSION`]).
+    Suspended(Vec<u8>),
+}
+
+/// Format version of a suspended encounter state.
+pub const SUSPENDED_VERSION: u32 = 1;
+
+/// FNV-1a of the start positions (bits) and types: ties a suspended state to its encounter.
+fn input_fingerprint(x: &[Vec3], types: &[usize]) -> u64 {
+    let mut bytes = Vec::with_capacity(x.len() * 32);
+    for (p, &t) in x.iter().zip(types) {
+        for c in p {
+            bytes.extend_from_slice(&c.to_bits().to_le_bytes());
+        }
+        bytes.extend_from_slice(&(t as u64).to_le_bytes());
+    }
+    fnv1a64(&bytes)
+}
+
+fn encode_suspended(fingerprint: u64, s: &RunState) -> Vec<u8> {
+    let mut w = Writer::default();
+    w.str("kind", "heteroagg.dem.suspended");
+    w.u64("input_fingerprint", fingerprint);
+    let flat: Vec<f64> = s.positions.iter().flatten().copied().collect();
+    w.vf64("positions", &flat);
+    w.f64("strain", s.strain);
+    w.f64("dt", s.dt);
+    w.vu64(
+        "counters",
+        &[
+            s.steps,
+            s.attempts,
+            s.rejected,
+            s.rejected_closure,
+            s.rejected_error,
+        ],
+    );
+    w.u64("in_contact", s.contact_strain.is_some() as u64);
+    w.f64("contact_strain", s.contact_strain.unwrap_or(0.0));
+    w.f64("min_dt", s.min_dt);
+    w.f64("max_dt", s.max_dt);
+    w.f64("min_gap", s.min_gap);
+    w.f64("wall_s", s.wall_s);
+    w.finish(SUSPENDED_VERSION)
+}
+
+fn decode_suspended(bytes: &[u8], fingerprint: u64, n: usize) -> Result<RunState> {
+    let bad = |m: &str| HeteroaggError::invalid("resume", format!("suspended encounter: {m}"));
+    let mut r = Reader::open(bytes, SUSPENDED_VERSION..=SUSPENDED_VERSION)?;
+    if r.str("kind")? != "heteroagg.dem.suspended" {
+        return Err(bad("not a suspended encounter state"));
+    }
+    if r.u64("input_fingerprint")? != fingerprint {
+        return Err(bad("the state belongs to a different encounter input"));
+    }
+    let flat = r.vf64("positions")?;
+    if flat.len() != 3 * n {
+        return Err(bad("particle count differs from the input"));
+    }
+    let positions = flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let strain = r.f64("strain")?;
+    let dt = r.f64("dt")?;
+    let c = r.vu64("counters")?;
+    if c.len() != 5 {
+        return Err(bad("counters"));
+    }
+    let in_contact = r.u64("in_contact")? != 0;
+    let tc = r.f64("contact_strain")?;
+    let state = RunState {
+        positions,
+        strain,
+        dt,
+        steps: c[0],
+        attempts: c[1],
+        rejected: c[2],
+        rejected_closure: c[3],
+        rejected_error: c[4],
+        contact_strain: in_contact.then_some(tc),
+        min_dt: r.f64("min_dt")?,
+        max_dt: r.f64("max_dt")?,
+        min_gap: r.f64("min_gap")?,
+        wall_s: r.f64("wall_s")?,
+    };
+    r.end()?;
+    Ok(state)
 }
 
 fn finite_pos(p: &[Vec3]) -> bool {
@@ -201,6 +296,24 @@ impl SdDem {
         inp: &EncounterInput,
         interrupt: &Interrupt,
     ) -> Result<EncounterOutput> {
+        match self.encounter_resumable(inp, interrupt, None, &Budget::default())? {
+            Resumable::Done(out) => Ok(out),
+            Resumable::Suspended(_) => Err(HeteroaggError::Interrupted),
+        }
+    }
+
+    /// [`Self::encounter`] that can be suspended and continued: a requested `interrupt` or a
+    /// used-up `budget` ends the call with [`Resumable::Suspended`], an opaque checksummed
+    /// state; calling again with the same input and `resume = Some(state)` continues the run
+    /// and gives bit for bit the uninterrupted result. A state that does not belong to this
+    /// input is an error.
+    pub fn encounter_resumable(
+        &self,
+        inp: &EncounterInput,
+        interrupt: &Interrupt,
+        resume: Option<&[u8]>,
+        budget: &Budget,
+    ) -> Result<Resumable> {
         let (pi, pj) = (inp.positions_i, inp.positions_j);
         let off = {
             let (ci, cj) = (com(pi), com(pj));
@@ -277,15 +390,21 @@ impl SdDem {
         x.extend_from_slice(pj);
         let types: Vec<usize> = inp.types_i.iter().chain(inp.types_j).copied().collect();
         let dir = -off[2].signum();
-        let r = integrator::run(
+        let fingerprint = input_fingerprint(&x, &types);
+        let start = match resume {
+            None => RunStart::Fresh(x),
+            Some(bytes) => RunStart::Resume(decode_suspended(bytes, fingerprint, x.len())?),
+        };
+        let end = integrator::run_resumable(
             &self.mobility,
             &self.forces,
-            x,
+            start,
             &types,
             pi.len(),
             off[2].abs(),
             dir,
             od,
+            budget,
         )
         .map_err(|m| {
             if interrupt.is_requested() {
@@ -294,9 +413,15 @@ impl SdDem {
                 HeteroaggError::numerical(ctx, m)
             }
         })?;
+        let r = match end {
+            RunEnd::Finished(r) => r,
+            RunEnd::Suspended(state) => {
+                return Ok(Resumable::Suspended(encode_suspended(fingerprint, &state)))
+            }
+        };
         let mut pos = r.positions;
         let pos_j = pos.split_off(pi.len());
-        Ok(EncounterOutput {
+        Ok(Resumable::Done(EncounterOutput {
             outcome: r.outcome,
             steps: r.steps,
             rejected: r.rejected,
@@ -308,7 +433,7 @@ impl SdDem {
             wall_s: r.wall_s,
             positions_i: pos,
             positions_j: pos_j,
-        })
+        }))
     }
 
     /// Two-sphere map nodes (SPEC §5): α (type 0) at the origin, β (type 1) at (x, y, z0) for
@@ -429,9 +554,28 @@ impl crate::mc::EncounterModel for SdDem {
     }
 
     fn encounter(&self, input: &crate::mc::EncounterInput) -> Result<crate::mc::EncounterOutput> {
+        let plain = crate::mc::EncounterInput {
+            deadline: None,
+            resume: None,
+            ..input.clone()
+        };
+        match crate::mc::EncounterModel::encounter_resumable(self, &plain)? {
+            crate::mc::EncounterEnd::Done(out) => Ok(out),
+            crate::mc::EncounterEnd::Suspended(_) => Err(HeteroaggError::Interrupted),
+        }
+    }
+
+    fn encounter_resumable(
+        &self,
+        input: &crate::mc::EncounterInput,
+    ) -> Result<crate::mc::EncounterEnd> {
         let ti: Vec<usize> = input.types_i.iter().map(|&t| t as usize).collect();
         let tj: Vec<usize> = input.types_j.iter().map(|&t| t as usize).collect();
-        let out = SdDem::encounter_interruptible(
+        let budget = Budget {
+            deadline: input.deadline,
+            attempts: None,
+        };
+        let end = SdDem::encounter_resumable(
             self,
             &EncounterInput {
                 positions_i: input.positions_i,
@@ -440,6 +584,8 @@ impl crate::mc::EncounterModel for SdDem {
                 types_j: &tj,
             },
             input.interrupt,
+            input.resume,
+            &budget,
         )
         .map_err(|e| match e {
             HeteroaggError::Numerical { context, message } => HeteroaggError::numerical(
@@ -451,6 +597,10 @@ impl crate::mc::EncounterModel for SdDem {
             ),
             other => other,
         })?;
+        let out = match end {
+            Resumable::Done(out) => out,
+            Resumable::Suspended(state) => return Ok(crate::mc::EncounterEnd::Suspended(state)),
+        };
         let outcome = match out.outcome {
             Outcome::Aggregated => crate::mc::Outcome::Aggregated,
             Outcome::Missed => crate::mc::Outcome::Missed,
@@ -458,13 +608,13 @@ impl crate::mc::EncounterModel for SdDem {
         };
         let mut positions = out.positions_i;
         positions.extend(out.positions_j);
-        Ok(crate::mc::EncounterOutput {
+        Ok(crate::mc::EncounterEnd::Done(crate::mc::EncounterOutput {
             outcome,
             positions,
             steps: out.steps,
             strain: out.strain,
             wall_seconds: out.wall_s,
-        })
+        }))
     }
 }
 
@@ -536,6 +686,8 @@ mod tests {
                 encounter_index: 0,
                 seed: 0,
                 interrupt: &Interrupt::new(),
+                deadline: None,
+                resume: None,
             },
         )
         .unwrap();
@@ -569,6 +721,69 @@ mod tests {
             (a.steps, a.positions_j.clone()),
             (b.steps, b.positions_j.clone())
         );
+    }
+
+    /// SD-DEM encounter cut into calls of 25 attempts, each state passed back as encoded
+    /// bytes: same outcome, steps and final bits as in one call. A state given to another
+    /// input is refused.
+    #[test]
+    fn suspended_encounter_resumes_bit_for_bit() {
+        let m = model(vec![0.04, -0.04]);
+        let pi = [[0.0; 3]];
+        let pj = [[0.3, 0.6, -10.0]];
+        let inp = EncounterInput {
+            positions_i: &pi,
+            positions_j: &pj,
+            types_i: &[0],
+            types_j: &[1],
+        };
+        let whole = m.encounter(&inp).unwrap();
+        let budget = Budget {
+            attempts: Some(25),
+            ..Default::default()
+        };
+        let stop = Interrupt::new();
+        let mut state: Option<Vec<u8>> = None;
+        let mut calls = 0;
+        let cut = loop {
+            calls += 1;
+            match m
+                .encounter_resumable(&inp, &stop, state.as_deref(), &budget)
+                .unwrap()
+            {
+                Resumable::Done(out) => break out,
+                Resumable::Suspended(s) => state = Some(s),
+            }
+        };
+        assert!(calls >= 3, "{calls} calls for {} steps", whole.steps);
+        assert_eq!(cut.outcome, whole.outcome);
+        assert_eq!((cut.steps, cut.rejected), (whole.steps, whole.rejected));
+        assert_eq!(cut.strain.to_bits(), whole.strain.to_bits());
+        assert_eq!(cut.positions_i, whole.positions_i);
+        assert_eq!(cut.positions_j, whole.positions_j);
+
+        let Resumable::Suspended(s) = m.encounter_resumable(&inp, &stop, None, &budget).unwrap()
+        else {
+            panic!("not suspended");
+        };
+        let other_j = [[0.3, 0.61, -10.0]];
+        let other = EncounterInput {
+            positions_j: &other_j,
+            ..inp
+        };
+        let err = m
+            .encounter_resumable(&other, &stop, Some(&s), &budget)
+            .unwrap_err();
+        assert!(
+            err.to_string().contains("different encounter input"),
+            "{err}"
+        );
+        let mut flipped = s.clone();
+        let k = flipped.len() / 2;
+        flipped[k] ^= 1;
+        assert!(m
+            .encounter_resumable(&inp, &stop, Some(&flipped), &budget)
+            .is_err());
     }
 
     #[test]

@@ -392,10 +392,61 @@ fn com_z(x: &[Vec3]) -> f64 {
     x.iter().map(|p| p[2]).sum::<f64>() / x.len() as f64
 }
 
+/// The complete state of a run between two attempted steps: continuing from it with
+/// [`run_resumable`] gives bit for bit the result of the uninterrupted run (the assembled
+/// hydrodynamics are a pure function of `positions` and are rebuilt).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunState {
+    /// Positions (radii), cluster i first.
+    pub positions: Vec<Vec3>,
+    /// Strain integrated so far.
+    pub strain: f64,
+    /// Next trial step (strain).
+    pub dt: f64,
+    pub steps: u64,
+    pub attempts: u64,
+    pub rejected: u64,
+    pub rejected_closure: u64,
+    pub rejected_error: u64,
+    pub contact_strain: Option<f64>,
+    pub min_dt: f64,
+    pub max_dt: f64,
+    pub min_gap: f64,
+    /// Wall time spent before the suspension (s, informative).
+    pub wall_s: f64,
+}
+
+/// How far one call of [`run_resumable`] may go before it suspends the run. Either limit is
+/// honoured only after at least one attempted step of the call, so every call makes progress.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Budget {
+    /// Suspend once this instant has passed (a session's wall-clock limit).
+    pub deadline: Option<Instant>,
+    /// Suspend after this many attempted steps of the call.
+    pub attempts: Option<u64>,
+}
+
+/// End of one call of [`run_resumable`].
+#[derive(Clone, Debug)]
+pub enum RunEnd {
+    Finished(RunResult),
+    /// Stopped between two attempts (budget used up, or the interrupt token was requested);
+    /// continue with `run_resumable(.., RunStart::Resume(state), ..)`.
+    Suspended(RunState),
+}
+
+/// Where a run starts: fresh positions (cluster i first), or a suspended state.
+#[derive(Clone, Debug)]
+pub enum RunStart {
+    Fresh(Vec<Vec3>),
+    Resume(RunState),
+}
+
 #[allow(clippy::too_many_arguments)]
 /// Integrate one encounter. `positions`: cluster i (first `n_i`) then cluster j, radii.
 /// Missed when `direction`·(z_cm,j − z_cm,i) ≥ `z_end` without contact (SPEC §4). Errors are
-/// plain messages; the caller adds the encounter's identity.
+/// plain messages; the caller adds the encounter's identity. A requested interrupt is an error
+/// here; [`run_resumable`] suspends instead.
 pub fn run<M: Mobility, F: PairForce>(
     mob: &M,
     model: &F,
@@ -406,23 +457,78 @@ pub fn run<M: Mobility, F: PairForce>(
     direction: f64,
     opts: &DemOptions,
 ) -> Result<RunResult, String> {
+    let start = RunStart::Fresh(positions);
+    let budget = Budget::default();
+    match run_resumable(
+        mob, model, start, types, n_i, z_end, direction, opts, &budget,
+    )? {
+        RunEnd::Finished(r) => Ok(r),
+        RunEnd::Suspended(s) => Err(format!(
+            "interrupted at strain {:.6} after {} steps",
+            s.strain, s.steps
+        )),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+/// [`run`] that can stop between two attempted steps and continue later: it suspends when the
+/// interrupt token is requested or the `budget` is used up, and returns the state. Resuming
+/// from it reproduces the uninterrupted run exactly (same steps, same bits).
+pub fn run_resumable<M: Mobility, F: PairForce>(
+    mob: &M,
+    model: &F,
+    start_from: RunStart,
+    types: &[usize],
+    n_i: usize,
+    z_end: f64,
+    direction: f64,
+    opts: &DemOptions,
+    budget: &Budget,
+) -> Result<RunEnd, String> {
     let start = Instant::now();
-    let n = positions.len();
+    let fresh = matches!(start_from, RunStart::Fresh(_));
+    let st = match start_from {
+        RunStart::Fresh(positions) => RunState {
+            positions,
+            strain: 0.0,
+            dt: opts.initial_step.min(opts.max_step),
+            steps: 0,
+            attempts: 0,
+            rejected: 0,
+            rejected_closure: 0,
+            rejected_error: 0,
+            contact_strain: None,
+            min_dt: f64::INFINITY,
+            max_dt: 0.0,
+            min_gap: f64::INFINITY,
+            wall_s: 0.0,
+        },
+        RunStart::Resume(s) => s,
+    };
+    let n = st.positions.len();
     if n_i == 0 || n_i >= n || types.len() != n {
         return Err("need two non-empty clusters and one type per particle".into());
     }
-    let mut x = positions;
-    let mut t = 0.0;
-    let mut dt = opts.initial_step.min(opts.max_step);
-    let mut steps = 0u64;
-    let mut attempts = 0u64;
-    let mut rejected = 0u64;
-    let (mut rej_c, mut rej_e) = (0u64, 0u64);
-    let mut contact_strain: Option<f64> = None;
-    let (mut min_dt, mut max_dt) = (f64::INFINITY, 0.0f64);
-    let mut asm = Some(mob.assemble(&x)?);
+    if !(st.dt > 0.0
+        && st.strain.is_finite()
+        && st.positions.iter().flatten().all(|v| v.is_finite()))
+    {
+        return Err("corrupt suspended state (non-finite positions, strain or step)".into());
+    }
+    let wall_before = st.wall_s;
+    let mut x = st.positions;
+    let mut t = st.strain;
+    let mut dt = st.dt;
+    let mut steps = st.steps;
+    let mut attempts = st.attempts;
+    let mut rejected = st.rejected;
+    let (mut rej_c, mut rej_e) = (st.rejected_closure, st.rejected_error);
+    let mut contact_strain = st.contact_strain;
+    let (mut min_dt, mut max_dt) = (st.min_dt, st.max_dt);
+    let mut asm = if fresh { Some(mob.assemble(&x)?) } else { None };
     let mut last_err;
-    let mut min_gap = f64::INFINITY;
+    let mut min_gap = st.min_gap;
+    let attempts_at_call = attempts;
     // Implicit runs end with one short step: it relaxes the residual bond stretch that a long
     // step leaves (a rotating bond is stretched by ~ r (ωΔt)²/8 after two half steps), so the
     // returned structures sit at the force balance. Strain targets account for it.
@@ -458,8 +564,26 @@ pub fn run<M: Mobility, F: PairForce>(
                 te
             }
         };
-        if opts.interrupt.is_requested() {
-            return Err(format!("interrupted at strain {t:.6} after {steps} steps"));
+        let used = attempts - attempts_at_call;
+        let out_of_budget = used > 0
+            && (budget.attempts.is_some_and(|b| used >= b)
+                || budget.deadline.is_some_and(|d| Instant::now() >= d));
+        if opts.interrupt.is_requested() || out_of_budget {
+            return Ok(RunEnd::Suspended(RunState {
+                positions: x,
+                strain: t,
+                dt,
+                steps,
+                attempts,
+                rejected,
+                rejected_closure: rej_c,
+                rejected_error: rej_e,
+                contact_strain,
+                min_dt,
+                max_dt,
+                min_gap,
+                wall_s: wall_before + start.elapsed().as_secs_f64(),
+            }));
         }
         let elapsed = start.elapsed().as_secs_f64();
         if elapsed > opts.max_wall_s {
@@ -584,7 +708,7 @@ pub fn run<M: Mobility, F: PairForce>(
         t += polish;
         steps += 1;
     }
-    Ok(RunResult {
+    Ok(RunEnd::Finished(RunResult {
         outcome,
         steps,
         rejected,
@@ -595,9 +719,9 @@ pub fn run<M: Mobility, F: PairForce>(
         min_gap,
         min_dt: if steps > 0 { min_dt } else { 0.0 },
         max_dt,
-        wall_s: start.elapsed().as_secs_f64(),
+        wall_s: wall_before + start.elapsed().as_secs_f64(),
         positions: x,
-    })
+    }))
 }
 
 #[cfg(test)]
@@ -773,6 +897,86 @@ pub(crate) mod tests {
         // (rotation at ~γ̇/2 with tol 1e-4), not by the ~1e-9 bond relaxation time.
         // (The snap into contact itself is fast without lubrication and takes short steps.)
         assert!(r.steps < 5000, "steps {}", r.steps);
+    }
+
+    #[test]
+    fn suspended_runs_resume_bit_for_bit() {
+        // Capture with contact and rejected steps, cut into calls of 7 attempts each, against
+        // the uninterrupted run: every state field must carry over exactly.
+        let f = stiff();
+        let opts = DemOptions::default();
+        let x0 = vec![[0.0; 3], [0.0, 0.5, -10.0]];
+        let whole = run(&FreeDraining, &f, x0.clone(), &[0, 0], 1, 10.0, 1.0, &opts).unwrap();
+        let budget = Budget {
+            attempts: Some(7),
+            ..Default::default()
+        };
+        let mut start = RunStart::Fresh(x0);
+        let mut calls = 0;
+        let cut = loop {
+            calls += 1;
+            match run_resumable(
+                &FreeDraining,
+                &f,
+                start,
+                &[0, 0],
+                1,
+                10.0,
+                1.0,
+                &opts,
+                &budget,
+            )
+            .unwrap()
+            {
+                RunEnd::Finished(r) => break r,
+                RunEnd::Suspended(s) => {
+                    assert_eq!(s.attempts % 7, 0);
+                    start = RunStart::Resume(s);
+                }
+            }
+        };
+        assert!(calls > 3, "only {calls} calls");
+        assert!(whole.rejected > 0, "the case should include rejected steps");
+        assert_eq!(cut.outcome, whole.outcome);
+        assert_eq!(cut.positions, whole.positions);
+        assert_eq!(cut.strain.to_bits(), whole.strain.to_bits());
+        assert_eq!(cut.contact_strain, whole.contact_strain);
+        assert_eq!(
+            (
+                cut.steps,
+                cut.rejected,
+                cut.rejected_closure,
+                cut.rejected_error
+            ),
+            (
+                whole.steps,
+                whole.rejected,
+                whole.rejected_closure,
+                whole.rejected_error
+            )
+        );
+        assert_eq!(cut.min_gap.to_bits(), whole.min_gap.to_bits());
+        assert_eq!((cut.min_dt, cut.max_dt), (whole.min_dt, whole.max_dt));
+        // A requested interrupt suspends (after at least one attempt is not required).
+        let stop = DemOptions::default();
+        stop.interrupt.request();
+        let x1 = vec![[0.0; 3], [0.0, 0.5, -10.0]];
+        match run_resumable(
+            &FreeDraining,
+            &f,
+            RunStart::Fresh(x1),
+            &[0, 0],
+            1,
+            10.0,
+            1.0,
+            &stop,
+            &Budget::default(),
+        )
+        .unwrap()
+        {
+            RunEnd::Suspended(s) => assert_eq!(s.attempts, 0),
+            RunEnd::Finished(_) => panic!("interrupt ignored"),
+        }
     }
 
     #[test]

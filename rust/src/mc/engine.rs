@@ -7,7 +7,7 @@
 
 use std::path::Path;
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -15,7 +15,7 @@ use rayon::prelude::*;
 
 use super::aggregate::{outer_radius, Aggregate, TYPE_A, TYPE_B};
 use super::codec::{Reader, Writer};
-use super::model::{EncounterInput, EncounterModel, Outcome};
+use super::model::{EncounterEnd, EncounterInput, EncounterModel, Outcome};
 use super::sampling::{apply, rotation_matrix, sample_offset, uniform_quaternion};
 use crate::analysis::{analyse_clusters, AnalysisOptions};
 use crate::clock::CpuTimer;
@@ -40,8 +40,9 @@ fn splitmix64(x: u64) -> u64 {
 
 /// Checkpoint format version written by this build.
 /// Version 2: structure observables in the clusters table and the analysis settings in the
-/// configuration. Version 3: the CPU time of every encounter (`Events::cpu_time`).
-pub const CHECKPOINT_VERSION: u32 = 3;
+/// configuration. Version 3: the CPU time of every encounter (`Events::cpu_time`). Version 4:
+/// an optional suspended next encounter (`pending_*` items at the end).
+pub const CHECKPOINT_VERSION: u32 = 4;
 
 /// Oldest checkpoint format version this build reads (columns added since read as NaN).
 pub const OLDEST_CHECKPOINT_VERSION: u32 = 2;
@@ -487,6 +488,21 @@ pub struct Engine {
     session_start: Instant,
     /// Stop token polled between and inside encounters (not part of the state).
     interrupt: Interrupt,
+    /// The next encounter, suspended part way by the wall-clock limit or an interrupt.
+    pub(crate) pending: Option<Pending>,
+}
+
+/// A suspended encounter: the model's state after part of encounter `encounter`, kept in the
+/// checkpoint so that a resumed run continues it instead of starting it again. It does not
+/// change the realization (the state is still the one after the last completed encounter);
+/// it only saves the work done.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Pending {
+    pub(crate) encounter: u64,
+    /// The model's encoded state ([`EncounterEnd::Suspended`]).
+    pub(crate) state: Vec<u8>,
+    /// CPU seconds spent on the encounter so far (informative, like `cpu_time`).
+    pub(crate) cpu_seconds: f64,
 }
 
 impl Engine {
@@ -518,6 +534,7 @@ impl Engine {
             tables: McTables::default(),
             session_start: Instant::now(),
             interrupt: Interrupt::new(),
+            pending: None,
             config,
             model,
         };
@@ -603,15 +620,23 @@ impl Engine {
             {
                 return Ok(Status::Paused);
             }
-            self.step()?;
+            if !self.step()? {
+                return Ok(Status::WallTimeLimit);
+            }
             n += 1;
         }
     }
 
+    /// CPU seconds already spent on the suspended next encounter (0 if none is suspended).
+    pub fn pending_cpu_seconds(&self) -> f64 {
+        self.pending.as_ref().map_or(0.0, |p| p.cpu_seconds)
+    }
+
     /// The engine's stop token: [`Interrupt::request`] from another thread makes a running
-    /// [`Self::advance`] return `Err(Interrupted)` within one DEM step, with the encounter in
-    /// progress discarded (the state is that after the last completed encounter). Clear it
-    /// before advancing again.
+    /// [`Self::advance`] return `Err(Interrupted)` within one DEM step. The state is that after
+    /// the last completed encounter; a model that can suspend (SD-DEM) leaves the encounter in
+    /// progress as a pending part, saved with the checkpoint and continued by the next
+    /// `advance`. Clear the token before advancing again.
     pub fn interrupt(&self) -> Interrupt {
         self.interrupt.clone()
     }
@@ -683,8 +708,9 @@ impl Engine {
     }
 
     /// One encounter: quiescence interval (eq 3), pair (eq 4), offset, rotations, placement,
-    /// the encounter model, merge or keep, volume doubling, observables.
-    fn step(&mut self) -> Result<()> {
+    /// the encounter model, merge or keep, volume doubling, observables. `Ok(false)`: the
+    /// encounter was suspended at the session's wall-clock limit (kept as pending).
+    fn step(&mut self) -> Result<bool> {
         let n = self.population.len();
         if n < 2 {
             return Err(HeteroaggError::numerical(
@@ -713,7 +739,7 @@ impl Engine {
         let strain = self.strain + d_strain;
         if strain > self.config.strain_end {
             self.finish(StopReason::StrainEnd);
-            return Ok(());
+            return Ok(true);
         }
         let (i, j) = self.select_pair(&w, total, u_i, u_j);
         let rho = self.config.zeta * (self.radii[i] + self.radii[j]);
@@ -743,10 +769,29 @@ impl Engine {
             encounter_index: self.encounters,
             seed: self.config.seed,
             interrupt: &self.interrupt,
+            // A limit too far away to represent is no limit.
+            deadline: self.config.wall_time_limit.and_then(|w| {
+                Duration::try_from_secs_f64(w)
+                    .ok()
+                    .and_then(|d| self.session_start.checked_add(d))
+            }),
+            resume: self.pending.as_ref().map(|p| p.state.as_slice()),
         };
         let cpu = CpuTimer::start();
-        let out = self.model.encounter(&input)?;
-        let cpu_seconds = cpu.elapsed();
+        let end = self.model.encounter_resumable(&input)?;
+        let cpu_seconds = cpu.elapsed() + self.pending_cpu_seconds();
+        let out = match end {
+            EncounterEnd::Done(out) => out,
+            EncounterEnd::Suspended(state) => {
+                self.pending = Some(Pending {
+                    encounter: self.encounters,
+                    state,
+                    cpu_seconds,
+                });
+                self.interrupt.check()?;
+                return Ok(false);
+            }
+        };
         let (pi, pj) = (pos_i.len(), pos_j.len());
         if out.positions.len() != pi + pj {
             return Err(HeteroaggError::numerical(
@@ -835,6 +880,7 @@ impl Engine {
         }
         self.strain = strain;
         self.encounters += 1;
+        self.pending = None;
 
         // Volume doubling below 3/4 N0 (SPEC §6): clone every aggregate, double ΔV.
         if (self.population.len() as f64) < 0.75 * self.config.n_particles as f64 {
@@ -868,7 +914,7 @@ impl Engine {
                 return Err(e);
             }
         }
-        Ok(())
+        Ok(true)
     }
 
     /// End the realization: the time series always ends with the final state (a last row is
@@ -997,6 +1043,11 @@ impl Engine {
         self.tables.events.write(&mut w);
         self.tables.clusters.write(&mut w);
         self.tables.particles.write(&mut w);
+        if let Some(p) = &self.pending {
+            w.u64("pending_encounter", p.encounter);
+            w.f64("pending_cpu_time", p.cpu_seconds);
+            w.vu8("pending_state", &p.state);
+        }
         w.finish(CHECKPOINT_VERSION)
     }
 
@@ -1103,6 +1154,22 @@ impl Engine {
             clusters: Clusters::read(&mut r)?,
             particles: Particles::read(&mut r)?,
         };
+        let pending = if r.next_is("pending_encounter") {
+            let p = Pending {
+                encounter: r.u64("pending_encounter")?,
+                cpu_seconds: r.f64("pending_cpu_time")?,
+                state: r.vu8("pending_state")?,
+            };
+            if p.encounter != encounters || done.is_some() {
+                return Err(HeteroaggError::invalid(
+                    "checkpoint",
+                    "corrupt checkpoint: suspended encounter is not the next one",
+                ));
+            }
+            Some(p)
+        } else {
+            None
+        };
         r.end()?;
         let radii = population
             .iter()
@@ -1127,6 +1194,7 @@ impl Engine {
             tables,
             session_start: Instant::now(),
             interrupt: Interrupt::new(),
+            pending,
         })
     }
 

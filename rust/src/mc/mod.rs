@@ -17,5 +17,6 @@ pub use engine::{
     StopReason, CHECKPOINT_VERSION, NO_ID,
 };
 pub use model::{
-    make_model, Ballistic, EncounterInput, EncounterModel, EncounterOutput, ModelOptions, Outcome,
+    make_model, Ballistic, EncounterEnd, EncounterInput, EncounterModel, EncounterOutput,
+    ModelOptions, Outcome,
 };

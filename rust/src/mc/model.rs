@@ -6,6 +6,7 @@
 //! engine against the Smoluchowski equation; the Stokesian-dynamics DEM implements the same trait.
 
 use std::sync::Arc;
+use std::time::Instant;
 
 use super::aggregate::{self, dist2};
 use crate::error::{HeteroaggError, Result};
@@ -57,6 +58,21 @@ pub struct EncounterInput<'a> {
     pub seed: u64,
     /// Stop token the model polls during a long encounter (see [`crate::interrupt`]).
     pub interrupt: &'a Interrupt,
+    /// [`EncounterModel::encounter_resumable`]: suspend once this instant has passed (the
+    /// session's wall-clock limit); `None` for no limit.
+    pub deadline: Option<Instant>,
+    /// [`EncounterModel::encounter_resumable`]: the state of this encounter returned by an
+    /// earlier suspended call, to continue from.
+    pub resume: Option<&'a [u8]>,
+}
+
+/// End of [`EncounterModel::encounter_resumable`].
+#[derive(Clone, Debug)]
+pub enum EncounterEnd {
+    Done(EncounterOutput),
+    /// Suspended by the interrupt token or the deadline: the model's own encoded state, to be
+    /// passed back as `resume` with the same input.
+    Suspended(Vec<u8>),
 }
 
 /// Result of one encounter.
@@ -85,8 +101,21 @@ pub trait EncounterModel: Send + Sync {
         aggregate::outer_radius(positions)
     }
 
-    /// Run one encounter.
+    /// Run one encounter (ignores `deadline` and `resume`; an interrupt is an error).
     fn encounter(&self, input: &EncounterInput) -> Result<EncounterOutput>;
+
+    /// Run one encounter that may be suspended by `interrupt` or `deadline` and continued
+    /// from `resume`, with the result of the uninterrupted encounter. Default: models whose
+    /// encounters are short run [`Self::encounter`] and cannot resume.
+    fn encounter_resumable(&self, input: &EncounterInput) -> Result<EncounterEnd> {
+        if input.resume.is_some() {
+            return Err(HeteroaggError::invalid(
+                "resume",
+                format!("the {} model cannot resume an encounter", self.name()),
+            ));
+        }
+        self.encounter(input).map(EncounterEnd::Done)
+    }
 }
 
 /// Validation model (SPEC §6): every encounter aggregates and an aggregate of P primaries has
@@ -307,6 +336,8 @@ mod tests {
             encounter_index: 0,
             seed: 0,
             interrupt: &Interrupt::new(),
+            deadline: None,
+            resume: None,
         };
         let out = Ballistic.encounter(&input).unwrap();
         assert_eq!(out.outcome, Outcome::Aggregated);

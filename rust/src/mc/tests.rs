@@ -385,6 +385,104 @@ fn interrupted_snapshot_rolls_the_encounter_back() {
     assert!(e.tables().same_result(full.tables()));
 }
 
+/// Ballistic, but every encounter whose index is 3 mod 7 suspends on its first call (as the
+/// SD-DEM does at the wall-clock limit, or on Ctrl-C when `by_interrupt`) and completes when
+/// it is given back its state; the state names the encounter.
+struct SuspendsOnce {
+    by_interrupt: bool,
+    suspensions: std::sync::atomic::AtomicU64,
+}
+
+impl EncounterModel for SuspendsOnce {
+    fn name(&self) -> &str {
+        "ballistic"
+    }
+    fn collision_radius(&self, positions: &[[f64; 3]]) -> f64 {
+        Ballistic.collision_radius(positions)
+    }
+    fn encounter(&self, input: &EncounterInput) -> Result<EncounterOutput> {
+        Ballistic.encounter(input)
+    }
+    fn encounter_resumable(&self, input: &EncounterInput) -> Result<EncounterEnd> {
+        let tag = input.encounter_index.to_le_bytes().to_vec();
+        match input.resume {
+            Some(state) => {
+                assert_eq!(
+                    state,
+                    tag.as_slice(),
+                    "resumed with another encounter's state"
+                );
+                Ballistic.encounter(input).map(EncounterEnd::Done)
+            }
+            None if input.encounter_index % 7 == 3 => {
+                self.suspensions.fetch_add(1, Ordering::Relaxed);
+                if self.by_interrupt {
+                    input.interrupt.request();
+                }
+                Ok(EncounterEnd::Suspended(tag))
+            }
+            None => Ballistic.encounter(input).map(EncounterEnd::Done),
+        }
+    }
+}
+
+/// A suspended encounter is kept as pending (not committed), saved in the checkpoint and
+/// continued after a resume, by the wall-clock limit (`Status::WallTimeLimit`) or by an
+/// interrupt (`Err(Interrupted)`); the realization is bit for bit the uninterrupted one.
+#[test]
+fn suspended_encounters_continue_after_checkpoint_resume() {
+    let mut full = engine(60, 4);
+    full.run_to_end().unwrap();
+    for by_interrupt in [false, true] {
+        let model = Arc::new(SuspendsOnce {
+            by_interrupt,
+            suspensions: Default::default(),
+        });
+        let mut e = Engine::new(ballistic_config(60, 4), model.clone()).unwrap();
+        let mut stops = 0;
+        loop {
+            match e.advance(u64::MAX, None) {
+                Ok(Status::Done(_)) => break,
+                Ok(Status::WallTimeLimit) => assert!(!by_interrupt),
+                Err(err) => {
+                    assert!(by_interrupt);
+                    assert_eq!(err, crate::error::HeteroaggError::Interrupted);
+                }
+                Ok(other) => panic!("unexpected status {other:?}"),
+            }
+            stops += 1;
+            // Suspended, not committed: the next encounter is still to be done.
+            assert_eq!(e.encounters() % 7, 3);
+            assert_eq!(e.tables().events.encounter.len() as u64, e.encounters());
+            let bytes = e.checkpoint_bytes();
+            e = Engine::from_checkpoint_bytes(
+                &bytes,
+                Some(&ballistic_config(60, 4)),
+                model.clone(),
+            )
+            .unwrap();
+            assert!(e.pending.is_some());
+        }
+        assert!(stops >= 3, "{stops} suspensions");
+        assert_eq!(model.suspensions.load(Ordering::Relaxed), stops);
+        assert!(e.tables().same_result(full.tables()));
+        assert_eq!(e.population(), full.population());
+        assert!(e.pending.is_none());
+    }
+    // A pending part that is not for the next encounter is a corrupt checkpoint.
+    let model = Arc::new(SuspendsOnce {
+        by_interrupt: false,
+        suspensions: Default::default(),
+    });
+    let mut e = Engine::new(ballistic_config(60, 4), model.clone()).unwrap();
+    assert_eq!(e.advance(u64::MAX, None).unwrap(), Status::WallTimeLimit);
+    e.pending.as_mut().unwrap().encounter += 1;
+    let err = Engine::from_checkpoint_bytes(&e.checkpoint_bytes(), None, model)
+        .err()
+        .unwrap();
+    assert!(err.to_string().contains("not the next one"), "{err}");
+}
+
 /// Resume from a checkpoint written mid-run gives bit-for-bit the uninterrupted result.
 #[test]
 fn checkpoint_resume_is_bit_exact() {
@@ -490,7 +588,7 @@ fn cpu_time_recorded_and_version_2_checkpoints_resume() {
         .unwrap()
         .to_string();
     assert!(
-        err.contains("format version 9") && err.contains("2 to 3"),
+        err.contains("format version 9") && err.contains("2 to 4"),
         "{err}"
     );
 }

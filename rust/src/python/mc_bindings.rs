@@ -213,7 +213,8 @@ impl PyMcEngine {
     }
 
     /// Progress counters: encounters, strain, mean_size, n_aggregates, largest (primaries in
-    /// the largest aggregate), aggregation_events, doublings, done (None or the stop reason).
+    /// the largest aggregate), aggregation_events, doublings, done (None or the stop reason),
+    /// pending_cpu_time (CPU seconds already spent on a suspended next encounter, else 0).
     fn progress<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let e = &self.inner;
         let d = PyDict::new(py);
@@ -228,6 +229,7 @@ impl PyMcEngine {
         d.set_item("aggregation_events", e.aggregation_events())?;
         d.set_item("doublings", e.doublings())?;
         d.set_item("done", e.done().map(|r| status_str(Status::Done(r))))?;
+        d.set_item("pending_cpu_time", e.pending_cpu_seconds())?;
         Ok(d)
     }
 
