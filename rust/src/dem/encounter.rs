@@ -696,19 +696,24 @@ mod tests {
         assert_eq!(mc.steps, out.steps);
     }
 
+    /// An A monomer at the origin and a B monomer upstream at offset (0.3, 0.6) a: captured.
+    fn unlike_pair() -> EncounterInput<'static> {
+        const PI: [Vec3; 1] = [[0.0; 3]];
+        const PJ: [Vec3; 1] = [[0.3, 0.6, -10.0]];
+        EncounterInput {
+            positions_i: &PI,
+            positions_j: &PJ,
+            types_i: &[0],
+            types_j: &[1],
+        }
+    }
+
     /// A requested token stops the run before its next step with `Interrupted` (not a
     /// numerical error); a cleared token lets the same encounter run as before.
     #[test]
     fn requested_interrupt_stops_an_encounter() {
         let m = model(vec![0.04, -0.04]);
-        let pi = [[0.0; 3]];
-        let pj = [[0.3, 0.6, -10.0]];
-        let inp = EncounterInput {
-            positions_i: &pi,
-            positions_j: &pj,
-            types_i: &[0],
-            types_j: &[1],
-        };
+        let inp = unlike_pair();
         let stop = Interrupt::new();
         stop.request();
         let e = m.encounter_interruptible(&inp, &stop).unwrap_err();
@@ -729,14 +734,7 @@ mod tests {
     #[test]
     fn suspended_encounter_resumes_bit_for_bit() {
         let m = model(vec![0.04, -0.04]);
-        let pi = [[0.0; 3]];
-        let pj = [[0.3, 0.6, -10.0]];
-        let inp = EncounterInput {
-            positions_i: &pi,
-            positions_j: &pj,
-            types_i: &[0],
-            types_j: &[1],
-        };
+        let inp = unlike_pair();
         let whole = m.encounter(&inp).unwrap();
         let budget = Budget {
             attempts: Some(25),

@@ -957,7 +957,7 @@ pub(crate) mod tests {
         );
         assert_eq!(cut.min_gap.to_bits(), whole.min_gap.to_bits());
         assert_eq!((cut.min_dt, cut.max_dt), (whole.min_dt, whole.max_dt));
-        // A requested interrupt suspends (after at least one attempt is not required).
+        // A requested interrupt suspends at once, before any attempt.
         let stop = DemOptions::default();
         stop.interrupt.request();
         let x1 = vec![[0.0; 3], [0.0, 0.5, -10.0]];
